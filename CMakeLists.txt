@@ -1,0 +1,42 @@
+# packlab: porous random sphere packings by void expansion, and their degree of heterogeneity.
+cmake_minimum_required(VERSION 3.25)
+# C must be enabled: Debian's VTK pulls MPI::MPI_C (see docs/RENDERING notes in shared/).
+project(packlab VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PACKLAB_NATIVE "Optimise for this machine's CPU (-march=native); the binary may not run elsewhere" OFF)
+option(PACKLAB_BUILD_TESTS "Build the tests" ON)
+option(PACKLAB_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# g++ 12 reports false -Wrestrict positives inside std::string operator+ (GCC bug 105329).
+add_compile_options(-Wno-restrict)
+if(PACKLAB_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(fmt REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(headless)
+add_subdirectory(plugins)
+add_subdirectory(gui)
+
+if(PACKLAB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PACKLAB_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+# Benchmarks: Google Benchmark on the peer workload (see bench/README.md).

@@ -1,0 +1,25 @@
+// User-facing errors: one clear line naming what and where; the front end maps them to exit code 2.
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace packlab {
+
+// A problem with the user's input (scene, packing file, command line). The message is complete:
+// it names the file (and line where known) and what is allowed. Front ends print it and exit 2.
+class UserError : public std::runtime_error {
+public:
+    explicit UserError(const std::string& message) : std::runtime_error(message) {}
+};
+
+// A computation that degenerated (NaN, a fit that cannot converge, ...): not the user's fault in
+// the input's syntax, but the result would be meaningless. Front ends print it and exit 3.
+class NumericalError : public std::runtime_error {
+public:
+    explicit NumericalError(const std::string& message) : std::runtime_error(message) {}
+};
+
+constexpr int exit_user_error = 2;
+constexpr int exit_numerical_error = 3;
+
+}  // namespace packlab

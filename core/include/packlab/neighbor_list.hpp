@@ -1,0 +1,42 @@
+// Cell list + full Verlet neighbour list with a skin, in reduced units.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "packlab/box.hpp"
+#include "packlab/state.hpp"
+
+namespace packlab {
+
+// Full list in compressed rows: the neighbours of i are neighbors[offsets[i] .. offsets[i+1]),
+// sorted by the neighbours' stable ids. A full list (each pair twice) lets every thread write only
+// its own particles; sorting by id makes each particle's force sum independent of the particle
+// order, the thread count and the skin, so results are bit-identical across all three.
+struct NeighborList {
+    std::vector<std::int32_t> offsets;
+    std::vector<std::int32_t> neighbors;
+    std::size_t pair_count() const { return neighbors.size() / 2; }
+};
+
+// Which species pairs have a contact law: listed[a * n_species + b]. Pairs without one are never
+// listed, so they cost nothing in the force loop.
+struct PairTable {
+    int n_species = 0;
+    std::vector<char> listed;
+    bool has(int a, int b) const { return listed[a * n_species + b] != 0; }
+};
+
+// Order of the particles by cell (for cache locality); apply with State::permute.
+std::vector<std::int32_t> spatial_order(const State& state, const PeriodicBox& box, double cell_size);
+
+// Every pair (i, j) with a contact law and centre distance below r_i + r_j + skin. Throws
+// std::invalid_argument if the box is smaller than twice the largest cutoff (minimum image
+// would be ambiguous); the engine turns that into a user-facing message.
+void build_neighbor_list(const State& state, const PeriodicBox& box, double skin, const PairTable& pairs,
+                         NeighborList& list);
+
+// Reference O(N^2) version for tests.
+NeighborList brute_force_neighbor_list(const State& state, const PeriodicBox& box, double skin,
+                                       const PairTable& pairs);
+
+}  // namespace packlab

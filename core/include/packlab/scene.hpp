@@ -1,0 +1,59 @@
+// A scene file (TOML, SI units): parsed, validated against each component's schema, and turned
+// into an engine configuration in reduced units.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "packlab/engine.hpp"
+#include "packlab/schema.hpp"
+#include "packlab/units.hpp"
+
+namespace packlab {
+
+struct SceneSpecies {
+    std::string name;
+    double radius = 0, density = 0, normal_stiffness = 0, shear_stiffness = 0;  // SI
+    std::int64_t count = 0;  // particles to place at random
+};
+
+struct Scene {
+    std::string path;               // the file it came from
+    std::string name;
+    std::uint64_t seed = 1;
+    int threads = 0;                // 0 = OpenMP's default
+    std::vector<SceneSpecies> species;
+    UnitSystem units;               // from the first species
+
+    // Box: given, from a volume fraction of the particles to place, or from the start packing.
+    double box_edge = 0;            // SI; 0 until resolved
+    double volume_fraction = 0;
+
+    // Start: a packing file, or random placement at radius_scale x the species radius.
+    std::string start_packing;      // resolved relative to the scene file; empty = random placement
+    double start_box_edge = 0;      // SI, for plain x y z r columns
+    double length_unit = 1.0;       // metres per length unit of the start file
+    double radius_scale = 1.0;
+
+    // The relaxation stage.
+    std::int64_t relax_steps = 0;
+    double kinetic_energy_tol = 0;  // stop when mean KE per particle < tol * k_n,S r_S^2
+    double unbalanced_force_tol = 0;// stop when mean |F_i| / mean contact force < tol
+    std::int64_t check_every = 100;
+    std::int64_t log_every = 1000;
+
+    std::vector<std::string> output_formats;
+    std::string output_name;
+
+    EngineConfig engine;            // reduced units; box edge filled in when known
+    std::string normalised;         // the validated scene with defaults, as TOML
+};
+
+// Parse and validate. `overrides` are "dotted.key=value" strings (value in TOML syntax) applied
+// before validation, e.g. "relax.steps=500". Throws UserError naming the file and line.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// Every scene component's schema, for `packlab describe` and the docs.
+const std::vector<Schema>& scene_schemas();
+
+}  // namespace packlab

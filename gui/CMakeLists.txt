@@ -1,0 +1,1 @@
+# packlab-gui (Qt 5 + VTK) arrives with issue 6.
