@@ -17,3 +17,8 @@ endfunction()
 
 packlab_add_test(test_packing_io unit)
 packlab_add_test(test_schema unit)
+packlab_add_test(test_contact physics)
+packlab_add_test(test_conservation physics)
+packlab_add_test(test_neighbor_list physics)
+packlab_add_test(test_cli_errors cli)
+add_dependencies(test_cli_errors packlab)

@@ -12,12 +12,13 @@ public:
     double edge() const { return m_edge; }
     double volume() const { return m_edge * m_edge * m_edge; }
 
-    // Map any finite coordinate into [0, L) in one step (x - L floor(x/L)), so a particle at 1e6 L
-    // is wrapped exactly, not by a million subtractions. The result can round up to L for tiny
-    // negative x; that case is folded to 0 so the half-open interval always holds.
+    // Map any finite coordinate into [0, L) in one step: fmod is exact in IEEE arithmetic, so a
+    // particle at 1e6 L is wrapped exactly, not by a million rounded subtractions. For negative x
+    // the one addition of L can round up to L; that case is folded to 0 to keep [0, L).
     double wrap(double x) const {
-        double w = x - m_edge * std::floor(x / m_edge);
-        if (w >= m_edge || w < 0.0) w = 0.0;
+        double w = std::fmod(x, m_edge);
+        if (w < 0.0) w += m_edge;
+        if (w >= m_edge) w = 0.0;
         return w;
     }
 
