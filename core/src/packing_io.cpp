@@ -1026,12 +1026,13 @@ PackingFormat packing_format_from_name(const std::string& name) {
 }
 
 Packing read_packing(const std::string& path, PackingFormat format, double box_edge) {
+    const Source src = load(path);
     if (format == PackingFormat::xyzr_columns && (!(box_edge > 0) || !std::isfinite(box_edge))) {
         throw UserError(fmt::format("{}: the plain-column format (x y z r) carries no box; give "
-                                    "the box edge (> 0) with --box",
+                                    "the box edge (> 0): --box on the command line, or [start] box_edge "
+                                    "in a scene",
                                     path));
     }
-    const Source src = load(path);
     switch (format) {
         case PackingFormat::native: return read_native(src);
         case PackingFormat::lammps_data: return read_lammps(src);

@@ -128,6 +128,31 @@ void apply_override(toml::table& root, const std::string& assignment) {
         throw UserError(fmt::format("--set {}: '{}' is not a TOML value ({}); quote strings: key='\"text\"'", key,
                                     value, e.description()));
     }
+    // Check the override on its own first, so a mistake is reported against --set, not the file.
+    const std::string where = "--set " + key;
+    {
+        std::vector<std::string> path;
+        std::stringstream parts(key);
+        std::string part;
+        while (std::getline(parts, part, '.')) path.push_back(part);
+        const auto& schemas = scene_schemas();
+        const auto found = std::find_if(schemas.begin(), schemas.end(),
+                                        [&](const Schema& s) { return s.component() == path.front(); });
+        if (found == schemas.end()) {
+            std::vector<std::string> names;
+            for (const auto& s : schemas) names.push_back(s.component());
+            throw UserError(fmt::format("{}: unknown section '{}'; allowed: {}", where, path.front(),
+                                        fmt::join(names, ", ")));
+        }
+        if (found->component() == "species" || found->component() == "contact")
+            throw UserError(fmt::format("{}: arrays of tables such as [[{}]] cannot be overridden; edit the scene",
+                                        where, found->component()));
+        if (path.size() != 2)
+            throw UserError(fmt::format("{}: expected SECTION.KEY, e.g. relax.steps", where));
+        toml::table single;
+        single.insert(path[1], *parsed.get("value"));
+        found->validate(single, where, fmt::format("[{}]", path.front()));
+    }
     toml::table* table = &root;
     std::stringstream parts(key);
     std::string part, last;
@@ -210,9 +235,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     const UnitSystem& u = scene.units;
 
     EngineConfig& e = scene.engine;
+    // Reduced values are ratios to the reference species (density: rho / (m_S / r_S^3) =
+    // (rho / rho_S) * 3 / (4 pi)), so the reduced problem has the same bits whatever the SI scale.
     for (const auto& s : scene.species)
-        e.species.push_back({s.name, s.radius / u.length(), s.density / u.density(), s.normal_stiffness / u.stiffness(),
-                             s.shear_stiffness / u.stiffness()});
+        e.species.push_back({s.name, s.radius / ref.radius, (s.density / ref.density) * (3.0 / (4.0 * pi)),
+                             s.normal_stiffness / ref.normal_stiffness, s.shear_stiffness / ref.normal_stiffness});
     const int ns = static_cast<int>(scene.species.size());
     e.laws.assign(static_cast<std::size_t>(ns * ns), PairLaw{});
     auto species_index = [&](const std::string& name, const toml::node& where) {
@@ -261,35 +288,60 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.length_unit = start.real("length_unit");
     scene.radius_scale = start.real("radius_scale");
 
+    if (!scene.start_packing.empty()) {
+        scene.start = read_packing(scene.start_packing, scene.start_box_edge);
+        for (const auto& q : scene.start.particles)
+            if (q.species >= ns)
+                throw UserError(fmt::format("{}: particle {} has species {} (0-based) but the scene {} defines only {} "
+                                            "species", scene.start_packing, q.id, q.species, path, ns));
+    }
+
     const ParamSet box = section("box");
     scene.box_edge = box.real("edge");
     scene.volume_fraction = box.real("volume_fraction");
     std::int64_t to_place = 0;
-    double placed_volume = 0.0;
-    for (const auto& s : scene.species) {
-        to_place += s.count;
-        placed_volume += static_cast<double>(s.count) * sphere_volume(s.radius);
+    double placed_volume = 0.0;  // reduced units
+    for (const auto& s : e.species) {
+        const std::int64_t count = scene.species[static_cast<std::size_t>(&s - e.species.data())].count;
+        to_place += count;
+        placed_volume += static_cast<double>(count) * sphere_volume(s.radius);
     }
-    const int box_line = root["box"].node() ? line_of(*root["box"].node()) : 0;
+    // "FILE:LINE" of the [box] table, or just "FILE" when the scene has none.
+    const std::string box_at = root["box"].node() ? fmt::format("{}:{}", path, line_of(*root["box"].node())) : path;
     if (scene.box_edge > 0 && scene.volume_fraction > 0)
-        throw UserError(fmt::format("{}:{}: [box] gives both edge and volume_fraction; give one", path, box_line));
+        throw UserError(fmt::format("{}: [box] gives both edge and volume_fraction; give one", box_at));
     if (scene.volume_fraction > 0) {
         if (to_place == 0)
-            throw UserError(fmt::format("{}:{}: [box] volume_fraction needs particles to place ([[species]] count)",
-                                        path, box_line));
-        scene.box_edge = std::cbrt(placed_volume / scene.volume_fraction);
+            throw UserError(fmt::format("{}: [box] volume_fraction needs particles to place ([[species]] count)",
+                                        box_at));
+        e.box_edge = std::cbrt(placed_volume / scene.volume_fraction);
+        scene.box_edge = e.box_edge * u.length();
+    } else {
+        e.box_edge = scene.box_edge / u.length();
     }
-    if (scene.start_packing.empty()) {
+    if (!scene.start_packing.empty()) {
+        if (scene.volume_fraction > 0)
+            throw UserError(fmt::format("{}: [box] volume_fraction cannot be used with [start] packing: the file "
+                                        "gives the box", box_at));
+        const double file_edge = scene.start.box_edge * scene.length_unit;
+        if (scene.box_edge > 0 && std::fabs(scene.box_edge - file_edge) > 1e-9 * file_edge)
+            throw UserError(fmt::format("{}: [box] edge = {} m disagrees with the box of {} ({} m); omit [box] "
+                                        "to use the file's", box_at, scene.box_edge, scene.start_packing,
+                                        file_edge));
+        scene.box_edge = file_edge;
+        e.box_edge = scene.start.box_edge * (scene.length_unit / u.length());
+    } else {
         if (to_place == 0)
             throw UserError(fmt::format("{}: nothing to simulate: no [start] packing and every [[species]] count is 0", path));
         if (scene.box_edge <= 0)
             throw UserError(fmt::format("{}: the box is not defined: give [box] edge or volume_fraction", path));
-        const double fraction = placed_volume / std::pow(scene.box_edge, 3);
+        const double fraction = placed_volume / std::pow(e.box_edge, 3);
         if (fraction > max_volume_fraction)
-            throw UserError(fmt::format("{}:{}: the particles would fill {:.3f} of the box, more than any sphere packing "
-                                        "can ({:.4f})", path, box_line, fraction, max_volume_fraction));
+            throw UserError(fmt::format("{}: [box] edge = {} m is too small: the particles would fill {:.3f} of "
+                                        "the box, more than any sphere packing can ({:.4f}); enlarge edge or give "
+                                        "volume_fraction instead", box_at, scene.box_edge, fraction,
+                                        max_volume_fraction));
     }
-    e.box_edge = scene.box_edge / u.length();
 
     const ParamSet relax = section("relax");
     scene.relax_steps = relax.integer("steps");

@@ -37,7 +37,7 @@ State initial_state(const Scene& scene) {
     const EngineConfig& e = scene.engine;
     State state;
     if (!scene.start_packing.empty()) {
-        const Packing p = read_packing(scene.start_packing, scene.start_box_edge);
+        const Packing& p = scene.start;
         const double to_reduced = scene.length_unit / u.length();
         const int ns = static_cast<int>(e.species.size());
         for (const auto& q : p.particles) {
@@ -48,8 +48,13 @@ State initial_state(const Scene& scene) {
             state.add(q.id, q.species, q.x * to_reduced, q.y * to_reduced, q.z * to_reduced, r,
                       sphere_mass(r, e.species[q.species].density));
         }
-        return state;
+        // Positions may lie outside the box in the file; placement below needs them wrapped.
+        const PeriodicBox wrap(e.box_edge);
+        for (std::size_t i = 0; i < state.size(); ++i) {
+            state.x[i] = wrap.wrap(state.x[i]); state.y[i] = wrap.wrap(state.y[i]); state.z[i] = wrap.wrap(state.z[i]);
+        }
     }
+    // Species counts place particles at random, into the start packing's gaps if there is one.
     const PeriodicBox box(e.box_edge);
     std::vector<PlacementRequest> requests;
     for (std::size_t k = 0; k < e.species.size(); ++k) {

@@ -22,12 +22,8 @@ namespace {
 
 const std::string packlab_binary = PACKLAB_BINARY_DIR "/headless/packlab";
 
-// A tiny valid scene, 20 lines (numbers below are the file's line numbers). Tests that need a bad
-// scene replace one line (with_line) or append lines starting at line 21 (appended).
-//  1 [scene]            6 volume_fraction    11 density           16 between
-//  5 [box]              8 [[species]]        12 normal_stiffness  18 [relax]
-//  9 name               10 radius            13 count             19 steps  20 log_every
-//                                            15 [[contact]]
+// A tiny valid scene, 20 lines (the comments give the line numbers). Tests that need a bad scene
+// replace one line (with_line) or append lines starting at line 21 (appended).
 const std::vector<std::string> tiny_lines = {
     "[scene]",                    //  1
     "name = \"tiny\"",            //  2

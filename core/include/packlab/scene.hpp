@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "packlab/engine.hpp"
+#include "packlab/packing.hpp"
 #include "packlab/schema.hpp"
 #include "packlab/units.hpp"
 
@@ -34,6 +35,7 @@ struct Scene {
     double start_box_edge = 0;      // SI, for plain x y z r columns
     double length_unit = 1.0;       // metres per length unit of the start file
     double radius_scale = 1.0;
+    Packing start;                  // the start packing as read (file units), if any
 
     // The relaxation stage.
     std::int64_t relax_steps = 0;

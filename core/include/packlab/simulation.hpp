@@ -11,7 +11,8 @@
 namespace packlab {
 
 // The particles the scene starts from, in reduced units, at their placement radius (a fraction
-// radius_scale of full). Throws UserError for an unreadable or inconsistent start packing.
+// radius_scale of full): the start packing's, then each species' count placed at random without
+// overlaps (into the packing's gaps when there is one). Throws UserError for an unreadable or inconsistent start packing.
 State initial_state(const Scene& scene);
 
 // The state as a packing file in SI units (metres), sorted by id.
