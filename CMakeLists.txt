@@ -18,6 +18,8 @@ option(PACKLAB_BUILD_BENCH "Build the benchmarks" ON)
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # g++ 12 reports false -Wrestrict positives inside std::string operator+ (GCC bug 105329).
 add_compile_options(-Wno-restrict)
+# No code of ours reads errno after maths calls; without this, every sqrt checks for it.
+add_compile_options(-fno-math-errno)
 if(PACKLAB_NATIVE)
   add_compile_options(-march=native)
 endif()

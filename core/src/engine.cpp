@@ -162,9 +162,17 @@ void Engine::rebuild() {
         }
     }
     m_x0 = m_state.x; m_y0 = m_state.y; m_z0 = m_state.z; m_r0 = m_state.radius;
+    refresh_bodies();
     m_disp = 0.0;
     m_growth = 0.0;
     ++m_rebuilds;
+}
+
+void Engine::refresh_bodies() {
+    const State& s = m_state;
+    m_body.resize(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i)
+        m_body[i] = Body{s.x[i], s.y[i], s.z[i], s.radius[i], s.vx[i], s.vy[i], s.vz[i], s.mass[i]};
 }
 
 void Engine::check_finite() const {
@@ -198,6 +206,7 @@ void Engine::step_kernel() {
     double* wx = s.wx.data(); double* wy = s.wy.data(); double* wz = s.wz.data();
     double* tx = s.tx.data(); double* ty = s.ty.data(); double* tz = s.tz.data();
     double* shx = m_shear_x.data(); double* shy = m_shear_y.data(); double* shz = m_shear_z.data();
+    Body* __restrict body = m_body.data();
     const double* x0 = m_x0.data(); const double* y0 = m_y0.data(); const double* z0 = m_z0.data();
     const int ns = m_ns;
     const double dt = m_dt;
@@ -210,41 +219,56 @@ void Engine::step_kernel() {
     {
 #pragma omp for schedule(static)
         for (std::int64_t i = 0; i < n; ++i) {
-            const double xi = x[i], yi = y[i], zi = z[i], ri = r[i];
+            const Body bi = body[i];
+            const double xi = bi.x, yi = bi.y, zi = bi.z, ri = bi.r;
             const int row = sp[i] * ns;
             double fxi = 0.0, fyi = 0.0, fzi = 0.0;
             double txi = 0.0, tyi = 0.0, tzi = 0.0;
             for (std::int32_t k = off[i]; k < off[i + 1]; ++k) {
                 const std::int32_t j = nb[k];
-                const double dx = box.image(xi - x[j]);
-                const double dy = box.image(yi - y[j]);
-                const double dz = box.image(zi - z[j]);
+                const Body& bj = body[j];
+                const double dx = box.image(xi - bj.x);
+                const double dy = box.image(yi - bj.y);
+                const double dz = box.image(zi - bj.z);
                 const double d2 = dx * dx + dy * dy + dz * dz;
-                const double touch = ri + r[j];
-                if (d2 >= touch * touch) {
-                    if constexpr (Shear) { shx[k] = 0.0; shy[k] = 0.0; shz[k] = 0.0; }
-                    continue;
+                const double touch = ri + bj.r;
+                const bool touching = d2 < touch * touch;
+                if constexpr (Shear) {
+                    if (!touching) { shx[k] = 0.0; shy[k] = 0.0; shz[k] = 0.0; continue; }
                 }
+                // Without shear history, listed pairs out of contact go through the same arithmetic
+                // and contribute an exact zero: a select instead of a branch that ~25 % of the
+                // pairs of a dense packing take at random (mispredictions cost more than the math).
                 const int p = row + sp[j];
                 double nx, ny, nz, d;
+                double m_eff = 0.0;
                 if (d2 > 0.0) {
                     d = std::sqrt(d2);
-                    const double inv_d = 1.0 / d;
-                    nx = dx * inv_d; ny = dy * inv_d; nz = dz * inv_d;
+                    if constexpr (Viscous) {
+                        // One division gives both 1/d and m_eff = m_i m_j / (m_i + m_j).
+                        const double inv = 1.0 / (d * (bi.m + bj.m));
+                        const double inv_d = (bi.m + bj.m) * inv;
+                        m_eff = bi.m * bj.m * d * inv;
+                        nx = dx * inv_d; ny = dy * inv_d; nz = dz * inv_d;
+                    } else {
+                        const double inv_d = 1.0 / d;
+                        nx = dx * inv_d; ny = dy * inv_d; nz = dz * inv_d;
+                    }
                 } else {
                     // Identical centres: the direction is undefined; push the lower id towards +x
                     // (antisymmetric, so the pair still conserves momentum).
                     d = 0.0;
                     nx = id[i] < id[j] ? 1.0 : -1.0; ny = 0.0; nz = 0.0;
+                    m_eff = bi.m * bj.m / (bi.m + bj.m);
                 }
                 // Linear normal spring F_n = K_n delta along the line of centres (METHOD.md s.2).
                 const double fn_elastic = kn[p] * (touch - d);
                 double fn = fn_elastic;
                 if constexpr (Viscous) {
-                    const double vn = (vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny + (vz[i] - vz[j]) * nz;
-                    const double m_eff = m[i] * m[j] / (m[i] + m[j]);
+                    const double vn = (bi.vx - bj.vx) * nx + (bi.vy - bj.vy) * ny + (bi.vz - bj.vz) * nz;
                     fn -= gamma[p] * m_eff * vn;
                 }
+                if constexpr (!Shear) fn = touching ? fn : 0.0;
                 fxi += fn * nx; fyi += fn * ny; fzi += fn * nz;
                 if constexpr (Shear) {
                     // Incremental shear spring with a Coulomb limit (Cundall and Strack 1979):
@@ -302,6 +326,7 @@ void Engine::step_kernel() {
             if (!(yn >= 0.0 && yn < box.edge())) yn = box.wrap(yn);
             if (!(zn >= 0.0 && zn < box.edge())) zn = box.wrap(zn);
             x[i] = xn; y[i] = yn; z[i] = zn;
+            body[i] = Body{xn, yn, zn, r[i], vx[i], vy[i], vz[i], m[i]};
             if constexpr (Shear) {
                 const double inertia = 0.4 * m[i] * r[i] * r[i];
                 double ux = tx[i], uy = ty[i], uz = tz[i];
@@ -343,6 +368,8 @@ void Engine::run(std::int64_t steps) {
     const int index = (m_viscous_normal ? 8 : 0) | (m_shear ? 4 : 0) | (m_config.local_damping > 0.0 ? 2 : 0) |
                       (m_config.viscous_damping > 0.0 ? 1 : 0);
     const Kernel kernel = kernels[index];
+    // The caller may have edited the state since the last run (velocities, positions).
+    refresh_bodies();
     constexpr std::int64_t finite_check_every = 1000;
     for (std::int64_t s = 0; s < steps; ++s) {
         (this->*kernel)();

@@ -105,6 +105,11 @@ private:
     std::vector<std::int64_t> m_list_ids;
     // Positions and radii at the last rebuild, for the displacement check.
     std::vector<double> m_x0, m_y0, m_z0, m_r0;
+    // What the force loop reads of a neighbour, packed into one cache line per particle: with
+    // ~10 neighbours, one line per neighbour beats eight scattered loads (PERFORMANCE.md).
+    struct alignas(64) Body { double x, y, z, r, vx, vy, vz, m; };
+    std::vector<Body> m_body;
+    void refresh_bodies();
     double m_disp = 0.0;    // largest displacement since the rebuild
     double m_growth = 0.0;  // largest radius growth since the rebuild
     double m_dt = 0.0;
