@@ -232,13 +232,12 @@ void Engine::step_kernel() {
                 const double dz = box.image(zi - bj.z);
                 const double d2 = dx * dx + dy * dy + dz * dz;
                 const double touch = ri + bj.r;
-                const bool touching = d2 < touch * touch;
-                if constexpr (Shear) {
-                    if (!touching) { shx[k] = 0.0; shy[k] = 0.0; shz[k] = 0.0; continue; }
+                // A branch, not a select: in loose packings most listed pairs are out of contact,
+                // and skipping their square root and division is what pays (measured).
+                if (d2 >= touch * touch) {
+                    if constexpr (Shear) { shx[k] = 0.0; shy[k] = 0.0; shz[k] = 0.0; }
+                    continue;
                 }
-                // Without shear history, listed pairs out of contact go through the same arithmetic
-                // and contribute an exact zero: a select instead of a branch that ~25 % of the
-                // pairs of a dense packing take at random (mispredictions cost more than the math).
                 const int p = row + sp[j];
                 double nx, ny, nz, d;
                 double m_eff = 0.0;
@@ -268,7 +267,6 @@ void Engine::step_kernel() {
                     const double vn = (bi.vx - bj.vx) * nx + (bi.vy - bj.vy) * ny + (bi.vz - bj.vz) * nz;
                     fn -= gamma[p] * m_eff * vn;
                 }
-                if constexpr (!Shear) fn = touching ? fn : 0.0;
                 fxi += fn * nx; fyi += fn * ny; fzi += fn * nz;
                 if constexpr (Shear) {
                     // Incremental shear spring with a Coulomb limit (Cundall and Strack 1979):
