@@ -30,10 +30,33 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# Install layout and plugins. Every in-tree plugin (packlab_add_plugin) is built into one folder,
+# which the build tree's packlab discovers; installed, they go to <prefix>/lib/packlab/plugins.
+include(GNUInstallDirs)
+set(PACKLAB_PLUGIN_OUTPUT_DIR "${PROJECT_BINARY_DIR}/plugins-out")
+set(PACKLAB_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/packlab/plugins")
+# Build tree: CMake's absolute build RPATHs. Install: relative, so the prefix can move.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+include(cmake/packlabPlugin.cmake)
+
 add_subdirectory(core)
 add_subdirectory(headless)
 add_subdirectory(plugins)
 add_subdirectory(gui)
+
+# packlabConfig.cmake: find_package(packlab) for third-party plugins (plugins/examples/).
+include(CMakePackageConfigHelpers)
+set(PACKLAB_CMAKE_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/packlab")
+install(EXPORT packlabTargets NAMESPACE packlab:: DESTINATION "${PACKLAB_CMAKE_INSTALL_DIR}")
+configure_package_config_file(cmake/packlabConfig.cmake.in "${PROJECT_BINARY_DIR}/packlabConfig.cmake"
+  INSTALL_DESTINATION "${PACKLAB_CMAKE_INSTALL_DIR}"
+  PATH_VARS PACKLAB_PLUGIN_INSTALL_DIR CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/packlabConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/packlabConfig.cmake" "${PROJECT_BINARY_DIR}/packlabConfigVersion.cmake"
+  cmake/packlabPlugin.cmake DESTINATION "${PACKLAB_CMAKE_INSTALL_DIR}")
+# The plugin folder exists in every install, with or without plugins in it.
+install(DIRECTORY DESTINATION "${PACKLAB_PLUGIN_INSTALL_DIR}")
 
 if(PACKLAB_BUILD_TESTS)
   enable_testing()

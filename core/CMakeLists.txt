@@ -1,5 +1,6 @@
-# packlab_core: scene, state, neighbour lists, engine, packing I/O. No VTK, no Qt.
-add_library(packlab_core
+# packlab_core: scene, state, neighbour lists, engine, packing I/O, registry, plugin loader. No VTK,
+# no Qt. Shared: the executable and every plugin must use one copy of its code and statics.
+add_library(packlab_core SHARED
   src/state.cpp
   src/neighbor_list.cpp
   src/engine.cpp
@@ -8,9 +9,30 @@ add_library(packlab_core
   src/schema.cpp
   src/scene.cpp
   src/simulation.cpp
+  src/registry.cpp
+  src/coordination.cpp
+  src/version.cpp
+  src/json.cpp
+  src/plugin_loader.cpp
 )
 target_include_directories(packlab_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(packlab_core PUBLIC fmt::fmt OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus)
 target_compile_definitions(packlab_core PRIVATE PACKLAB_VERSION="${PROJECT_VERSION}")
+add_library(packlab::core ALIAS packlab_core)
+set_target_properties(packlab_core PROPERTIES EXPORT_NAME core)
+target_link_libraries(packlab_core PRIVATE ${CMAKE_DL_LIBS})
+# Where the loader looks by default (see default_plugin_dir() in src/plugin_loader.cpp): the
+# build's plugin folder when this is the build tree's library, else <libdir>/packlab/plugins
+# beside the installed library.
+target_compile_definitions(packlab_core PRIVATE
+  PACKLAB_PLUGIN_DIR="${PACKLAB_PLUGIN_OUTPUT_DIR}"
+  PACKLAB_CORE_BUILD_DIR="$<TARGET_FILE_DIR:packlab_core>"
+  PACKLAB_INSTALL_PLUGIN_SUBDIR="packlab/plugins")
+
+install(TARGETS packlab_core EXPORT packlabTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/packlab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")

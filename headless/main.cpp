@@ -1,14 +1,27 @@
-// packlab: the headless command line (run scenes; later analyze, render, describe, list).
+// packlab: the headless command line: run scenes (plain jobs or plugin protocols), list the loaded
+// components, describe their parameters.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <cstdlib>
+#include <filesystem>
 #include <fmt/format.h>
+#include <fstream>
 #include <iostream>
 #include <omp.h>
+#include <sstream>
 #include <unistd.h>
 
 #include "packlab/error.hpp"
+#include "packlab/packing.hpp"
+#include "packlab/plugin_loader.hpp"
+#include "packlab/protocol.hpp"
+#include "packlab/registry.hpp"
 #include "packlab/scene.hpp"
 #include "packlab/simulation.hpp"
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -34,13 +47,236 @@ packlab::ProgressFn make_progress() {
     };
 }
 
-int run_command(const std::string& scene_path, const std::string& out_dir, const std::vector<std::string>& sets,
-                int threads) {
-    const packlab::Scene scene = packlab::load_scene(scene_path, sets);
-    const int n_threads = threads > 0 ? threads : scene.threads;
+// ---- stop requests (Ctrl-C, SIGTERM) during a protocol run ----------------------------------------
+
+std::atomic<bool> g_stop_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void on_stop_signal(int sig) {
+    if (g_stop_requested.load()) {  // the second one: give up now, the default way
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+        return;
+    }
+    g_stop_requested.store(true);
+    static const char msg[] = "\npacklab: stop requested; stopping at the next safe point (again to kill)\n";
+    const ssize_t ignored = write(STDERR_FILENO, msg, sizeof msg - 1);
+    (void)ignored;
+}
+
+// Installs the handlers for its lifetime, restores the previous ones after.
+class StopSignals {
+public:
+    StopSignals() {
+        struct sigaction sa {};
+        sa.sa_handler = on_stop_signal;
+        sigemptyset(&sa.sa_mask);
+        sa.sa_flags = SA_RESTART;
+        sigaction(SIGINT, &sa, &m_old_int);
+        sigaction(SIGTERM, &sa, &m_old_term);
+    }
+    ~StopSignals() {
+        sigaction(SIGINT, &m_old_int, nullptr);
+        sigaction(SIGTERM, &m_old_term, nullptr);
+    }
+    StopSignals(const StopSignals&) = delete;
+    StopSignals& operator=(const StopSignals&) = delete;
+
+private:
+    struct sigaction m_old_int {}, m_old_term {};
+};
+
+// ---- run ------------------------------------------------------------------------------------------
+
+std::string read_whole_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw packlab::UserError(fmt::format("{}: cannot be read", path));
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+struct RunArgs {
+    std::string scene_path, out_dir, resume_dir;
+    std::vector<std::string> sets;
+    int threads = 0;
+};
+
+// The files of a resumable run folder: the scene as given (a byte copy) and the --set overrides.
+const char* const resume_scene_file = "scene.toml";
+const char* const resume_overrides_file = "overrides.txt";
+
+int run_protocol(const packlab::Scene& scene, const packlab::Registry& registry, const RunArgs& args,
+                 const std::string& out_dir, bool resuming) {
+    std::unique_ptr<packlab::Protocol> protocol = registry.make_protocol(scene.protocol_name);
+    // A fresh run records what it ran, so that `--resume DIR` alone can continue it. Written only
+    // now that the scene is valid; removed again if the protocol refuses its parameters and the
+    // folder holds nothing else.
+    const std::vector<fs::path> ours = {fs::path(out_dir) / resume_scene_file, fs::path(out_dir) / resume_overrides_file};
+    std::vector<fs::path> created;  // of ours, those that did not exist before
+    bool created_dir = false;
+    if (!resuming) {
+        for (const auto& s : args.sets)
+            if (s.find('\n') != std::string::npos)
+                throw packlab::UserError(fmt::format("--set '{}': a value with a line break cannot be recorded for "
+                                                     "--resume; put it in the scene file", s));
+        const std::string scene_bytes = read_whole_file(args.scene_path);
+        std::string overrides;
+        for (const auto& s : args.sets) overrides += s + "\n";
+        std::error_code ec;
+        if (!fs::exists(out_dir, ec)) {
+            if (!fs::create_directories(out_dir, ec) || ec)
+                throw packlab::UserError(fmt::format("{}: cannot create the output folder: {}", out_dir, ec.message()));
+            created_dir = true;
+        }
+        for (const auto& p : ours)
+            if (!fs::exists(p, ec)) created.push_back(p);
+        packlab::write_file_atomically(ours[0].string(), scene_bytes);
+        packlab::write_file_atomically(ours[1].string(), overrides);
+    }
+    packlab::ProtocolContext ctx;
+    ctx.scene = &scene;
+    ctx.params = &scene.protocol;
+    ctx.registry = &registry;
+    ctx.out_dir = out_dir;
+    ctx.resume_dir = resuming ? out_dir : std::string();
+    ctx.log = &std::cout;
+    ctx.terminal = isatty(STDERR_FILENO) != 0;
+    ctx.stop_requested = &g_stop_requested;
+    g_stop_requested.store(false);
+    try {
+        StopSignals signals;
+        protocol->run(ctx);
+    } catch (const packlab::UserError&) {
+        // Bad parameters are refused before the protocol writes anything: leave no trace either.
+        std::error_code ec;
+        std::size_t others = 0;
+        for (fs::directory_iterator it(out_dir, ec), end; !ec && it != end; it.increment(ec))
+            if (std::find(ours.begin(), ours.end(), it->path()) == ours.end()) ++others;
+        if (!resuming && !ec && others == 0) {
+            for (const auto& p : created) fs::remove(p, ec);
+            if (created_dir) fs::remove(out_dir, ec);
+        }
+        throw;
+    }
+    std::cout.flush();
+    if (g_stop_requested.load()) {
+        std::cerr << fmt::format("packlab: stopped before the end; continue with: packlab run --resume {}\n", out_dir);
+        return 128 + SIGINT;
+    }
+    return 0;
+}
+
+int run_command(const RunArgs& args, const std::vector<std::string>& plugin_files) {
+    RunArgs a = args;
+    const bool resuming = !a.resume_dir.empty();
+    if (resuming) {
+        if (!a.out_dir.empty() && fs::path(a.out_dir).lexically_normal() != fs::path(a.resume_dir).lexically_normal())
+            throw packlab::UserError(fmt::format("-o {} and --resume {} differ: a resumed run writes into the folder it "
+                                                 "resumes (give one of them)", a.out_dir, a.resume_dir));
+        std::error_code ec;
+        if (!fs::is_directory(a.resume_dir, ec))
+            throw packlab::UserError(fmt::format("--resume {}: no such folder", a.resume_dir));
+        if (a.scene_path.empty()) {
+            if (!a.sets.empty())
+                throw packlab::UserError("--resume DIR without a scene continues the run as recorded in DIR; --set "
+                                         "cannot change it (give the scene too, or start a new run)");
+            const fs::path scene = fs::path(a.resume_dir) / resume_scene_file;
+            if (!fs::is_regular_file(scene, ec))
+                throw packlab::UserError(fmt::format("--resume {}: not a resumable run folder (no {})", a.resume_dir,
+                                                     resume_scene_file));
+            a.scene_path = scene.string();
+            const fs::path overrides = fs::path(a.resume_dir) / resume_overrides_file;
+            if (fs::exists(overrides, ec)) {
+                std::istringstream lines(read_whole_file(overrides.string()));
+                for (std::string line; std::getline(lines, line);)
+                    if (!line.empty()) a.sets.push_back(line);
+            }
+        }
+        a.out_dir = a.resume_dir;
+    } else {
+        if (a.scene_path.empty()) throw packlab::UserError("run: a scene file is required (or --resume DIR)");
+        if (a.out_dir.empty()) throw packlab::UserError("run: -o,--output is required: the folder to write into");
+    }
+
+    packlab::Registry registry;
+    packlab::discover_plugins(plugin_files, registry);
+    const packlab::Scene scene = packlab::load_scene(a.scene_path, a.sets, &registry);
+    const int n_threads = a.threads > 0 ? a.threads : scene.threads;
     if (n_threads > 0) omp_set_num_threads(n_threads);
     std::cout << fmt::format("threads: {}\n", omp_get_max_threads());
-    packlab::run_plain_job(scene, out_dir, make_progress(), std::cout);
+    if (scene.protocol_name.empty()) {
+        if (resuming)
+            throw packlab::UserError(fmt::format("--resume: scene {} runs no [protocol]; only protocol runs can be "
+                                                 "resumed", a.scene_path));
+        packlab::run_plain_job(scene, a.out_dir, make_progress(), std::cout);
+        return 0;
+    }
+    return run_protocol(scene, registry, a, a.out_dir, resuming);
+}
+
+// ---- list, describe --------------------------------------------------------------------------------
+
+int list_command(const std::vector<std::string>& plugin_files) {
+    packlab::Registry registry;
+    packlab::discover_plugins(plugin_files, registry);
+    const auto components = registry.components();
+    for (const packlab::ComponentKind kind : {packlab::ComponentKind::protocol, packlab::ComponentKind::metric}) {
+        std::vector<const packlab::ComponentInfo*> of_kind;
+        std::size_t width = 0;
+        for (const auto* c : components)
+            if (c->kind == kind) {
+                of_kind.push_back(c);
+                width = std::max(width, c->name.size());
+            }
+        std::cout << packlab::to_string(kind) << "s:\n";
+        if (of_kind.empty()) std::cout << "  (none)\n";
+        for (const auto* c : of_kind)
+            std::cout << fmt::format("  {:<{}}  {} {}\n", c->name, width, c->plugin_id, c->plugin_version);
+    }
+    std::cout << "plugins:\n";
+    if (registry.plugins().empty()) std::cout << "  (none)\n";
+    for (const auto& p : registry.plugins()) {
+        std::cout << fmt::format("  {} {}  {}\n", p.id, p.version, p.file);
+        if (!p.summary.empty()) std::cout << fmt::format("    {}\n", p.summary);
+    }
+    return 0;
+}
+
+int describe_command(const std::string& kind_name, const std::string& name,
+                     const std::vector<std::string>& plugin_files) {
+    if (kind_name == "scene") {
+        std::vector<std::string> sections;
+        for (const auto& s : packlab::scene_schemas()) {
+            if (s.component() == name) {
+                std::cout << s.describe();
+                return 0;
+            }
+            sections.push_back(s.component());
+        }
+        throw packlab::UserError(fmt::format("describe scene: unknown section '{}'; sections: {}", name,
+                                             fmt::join(sections, ", ")));
+    }
+    packlab::ComponentKind kind;
+    try {
+        kind = packlab::component_kind_from_name(kind_name);
+    } catch (const packlab::UserError&) {
+        throw packlab::UserError(
+            fmt::format("describe: unknown kind '{}'; kinds: protocol, metric, scene", kind_name));
+    }
+    packlab::Registry registry;
+    packlab::discover_plugins(plugin_files, registry);
+    const packlab::ComponentInfo* info = registry.find(kind, name);
+    if (!info) {
+        std::vector<std::string> known;
+        for (const auto* c : registry.components())
+            if (c->kind == kind) known.push_back(c->name);
+        throw packlab::UserError(fmt::format("describe {}: unknown {} '{}'; loaded: {}", kind_name, kind_name, name,
+                                             known.empty() ? std::string("none") : fmt::format("{}", fmt::join(known, ", "))));
+    }
+    std::cout << fmt::format("{} {} (plugin {} {}, {})\n", kind_name, info->name, info->plugin_id, info->plugin_version,
+                             info->plugin_file);
+    std::cout << info->schema.describe();
     return 0;
 }
 
@@ -50,14 +286,30 @@ int main(int argc, char** argv) {
     ensure_passive_wait(argv);
     CLI::App app{"packlab: porous random sphere packings by void expansion, and their degree of heterogeneity"};
     app.require_subcommand(1);
-    std::string scene_path, out_dir;
-    std::vector<std::string> sets;
-    int threads = 0;
+    std::vector<std::string> plugin_files;
+    app.add_option("--plugin", plugin_files,
+                   "load this plugin (*.packlab.so) before PACKLAB_PLUGIN_PATH and the installed ones (repeatable)");
+
+    RunArgs run_args;
     CLI::App* run = app.add_subcommand("run", "run a scene and write its outputs into a folder");
-    run->add_option("scene", scene_path, "scene file (TOML)")->required();
-    run->add_option("-o,--output", out_dir, "output folder (created if missing)")->required();
-    run->add_option("--set", sets, "override a scene value: KEY=VALUE in TOML syntax, e.g. relax.steps=500 (repeatable)");
-    run->add_option("--threads", threads, "OpenMP threads (0 = the scene's, else all cores)");
+    run->fallthrough();  // global options (--plugin) after the subcommand too
+    run->add_option("scene", run_args.scene_path, "scene file (TOML); optional with --resume");
+    run->add_option("-o,--output", run_args.out_dir, "output folder (created if missing)");
+    run->add_option("--set", run_args.sets, "override a scene value: KEY=VALUE in TOML syntax, e.g. relax.steps=500 (repeatable)");
+    run->add_option("--threads", run_args.threads, "OpenMP threads (0 = the scene's, else all cores)");
+    run->add_option("--resume", run_args.resume_dir,
+                    "continue the protocol run checkpointed in DIR (its scene and overrides are read from DIR)");
+
+    CLI::App* list = app.add_subcommand("list", "list the loaded components (by kind) and plugins");
+    list->fallthrough();
+
+    std::string describe_kind, describe_name;
+    CLI::App* describe = app.add_subcommand(
+        "describe", "print the parameters of a component (protocol, metric) or of a scene section (scene SECTION)");
+    describe->fallthrough();
+    describe->add_option("kind", describe_kind, "protocol, metric or scene")->required();
+    describe->add_option("name", describe_name, "the component's name, or the scene section (e.g. damping)")->required();
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -65,7 +317,9 @@ int main(int argc, char** argv) {
         return code == 0 ? 0 : packlab::exit_user_error;
     }
     try {
-        if (*run) return run_command(scene_path, out_dir, sets, threads);
+        if (*run) return run_command(run_args, plugin_files);
+        if (*list) return list_command(plugin_files);
+        if (*describe) return describe_command(describe_kind, describe_name, plugin_files);
     } catch (const packlab::UserError& e) {
         std::cerr << "packlab: error: " << e.what() << "\n";
         return packlab::exit_user_error;

@@ -1,1 +1,7 @@
-# Plugins (VEM protocol, DOH metrics) arrive with issues 3 and 4.
+# In-tree plugins: each is built with packlab_add_plugin (cmake/packlabPlugin.cmake) into
+# build/plugins-out/, where the build-tree packlab discovers it, and loads through the same loader
+# as any third-party plugin. plugins/examples/ is NOT built here: it is built out of tree against
+# an installed packlab (tests/plugins/example_out_of_tree.sh).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/protocols/CMakeLists.txt)
+  add_subdirectory(protocols)
+endif()

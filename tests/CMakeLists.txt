@@ -24,3 +24,21 @@ packlab_add_test(test_cli_errors cli)
 add_dependencies(test_cli_errors packlab)
 packlab_add_test(test_damping_and_threads physics)
 packlab_add_test(test_units_and_hard_cases physics)
+packlab_add_test(test_vem vem)
+target_compile_definitions(test_vem PRIVATE PACKLAB_PLUGIN_OUTPUT_DIR="${PACKLAB_PLUGIN_OUTPUT_DIR}")
+add_dependencies(test_vem vem)
+
+# Plugins (label plugins): real test plugins, good and deliberately broken (tests/plugins/fixtures).
+add_subdirectory(plugins)
+packlab_add_test(test_plugin_loader plugins)
+add_dependencies(test_plugin_loader packlab_test_plugins)
+target_compile_definitions(test_plugin_loader PRIVATE PACKLAB_TEST_PLUGIN_ROOT="${PACKLAB_TEST_PLUGIN_ROOT}")
+packlab_add_test(test_plugin_cli plugins)
+add_dependencies(test_plugin_cli packlab packlab_test_plugins)
+target_compile_definitions(test_plugin_cli PRIVATE PACKLAB_TEST_PLUGIN_ROOT="${PACKLAB_TEST_PLUGIN_ROOT}")
+# Install into a temporary prefix, build plugins/examples/hello_protocol against it, load it.
+add_test(NAME example_out_of_tree
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/plugins/example_out_of_tree.sh"
+          "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}/plugins/examples/hello_protocol")
+set_tests_properties(example_out_of_tree PROPERTIES LABELS plugins TIMEOUT 300
+  ENVIRONMENT "OMP_WAIT_POLICY=passive")

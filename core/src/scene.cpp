@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "packlab/error.hpp"
+#include "packlab/registry.hpp"
 
 namespace packlab {
 
@@ -17,34 +18,18 @@ namespace {
 
 Param real(std::string name, double def, std::string unit, std::string doc, std::optional<double> min = {},
            std::optional<double> max = {}, bool min_excl = false, bool max_excl = false) {
-    Param p;
-    p.name = std::move(name); p.type = ParamType::real; p.default_value = def; p.unit = std::move(unit);
-    p.min = min; p.max = max; p.min_exclusive = min_excl; p.max_exclusive = max_excl; p.doc = std::move(doc);
-    return p;
+    return real_param(std::move(name), def, std::move(unit), std::move(doc), min, max, min_excl, max_excl);
 }
 Param required_real(std::string name, std::string unit, std::string doc, double min, bool min_excl) {
-    Param p = real(std::move(name), 0, std::move(unit), std::move(doc), min, {}, min_excl);
-    p.default_value.reset();
-    return p;
+    return real_param(std::move(name), std::nullopt, std::move(unit), std::move(doc), min, {}, min_excl);
 }
 Param integer(std::string name, std::int64_t def, std::string doc, std::optional<double> min = {}) {
-    Param p;
-    p.name = std::move(name); p.type = ParamType::integer; p.default_value = def; p.unit = "1"; p.min = min;
-    p.doc = std::move(doc);
-    return p;
+    return integer_param(std::move(name), def, std::move(doc), min);
 }
 Param text(std::string name, std::optional<std::string> def, std::string doc, std::vector<std::string> choices = {}) {
-    Param p;
-    p.name = std::move(name); p.type = ParamType::string;
-    if (def) p.default_value = *def;
-    p.choices = std::move(choices); p.doc = std::move(doc);
-    return p;
+    return string_param(std::move(name), std::move(def), std::move(doc), std::move(choices));
 }
-Param boolean(std::string name, bool def, std::string doc) {
-    Param p;
-    p.name = std::move(name); p.type = ParamType::boolean; p.default_value = def; p.doc = std::move(doc);
-    return p;
-}
+Param boolean(std::string name, bool def, std::string doc) { return boolean_param(std::move(name), def, std::move(doc)); }
 
 // Largest volume fraction of equal spheres (FCC, pi / sqrt(18)): no packing can exceed it.
 constexpr double max_volume_fraction = 0.7404804896930610;
@@ -112,9 +97,30 @@ const Schema& schema(const std::string& component) {
     throw std::logic_error("no scene schema " + component);
 }
 
+// One table of the normalised scene: its header, any extra lines, then key = value lines.
+void emit_table(std::ostream& out, const std::string& header, const ParamSet& set, const std::string& extra = "") {
+    out << header << "\n" << extra;
+    for (const auto& [k, v] : set.values()) out << k << " = " << format_value(v) << "\n";
+    out << "\n";
+}
+
 int line_of(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
 
-void apply_override(toml::table& root, const std::string& assignment) {
+const Schema& protocol_schema(const Registry* registry, const std::string& name, const std::string& where) {
+    if (!registry) throw UserError(fmt::format("{}: [protocol] needs the plugin registry (no plugins loaded)", where));
+    const ComponentInfo* info = registry->find(ComponentKind::protocol, name);
+    if (!info) {
+        std::vector<std::string> known;
+        for (const auto* c : registry->components())
+            if (c->kind == ComponentKind::protocol) known.push_back(c->name);
+        throw UserError(fmt::format("{}: unknown protocol '{}'; loaded: {}", where, name,
+                                    known.empty() ? std::string("none (no plugin provides one)")
+                                                  : fmt::format("{}", fmt::join(known, ", "))));
+    }
+    return info->schema;
+}
+
+void apply_override(toml::table& root, const std::string& assignment, const Registry* registry) {
     const auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0)
         throw UserError(fmt::format("--set '{}': expected KEY=VALUE, e.g. relax.steps=500", assignment));
@@ -138,20 +144,31 @@ void apply_override(toml::table& root, const std::string& assignment) {
         const auto& schemas = scene_schemas();
         const auto found = std::find_if(schemas.begin(), schemas.end(),
                                         [&](const Schema& s) { return s.component() == path.front(); });
-        if (found == schemas.end()) {
+        if (path.front() == "protocol" && path.size() == 2) {
+            if (path[1] != "name") {
+                const toml::node* name = root["protocol"]["name"].node();
+                if (!name || !name->is_string())
+                    throw UserError(fmt::format("{}: the scene has no [protocol] name", where));
+                toml::table single;
+                single.insert(path[1], *parsed.get("value"));
+                protocol_schema(registry, name->as_string()->get(), where).validate(single, where, "[protocol]");
+            }
+        } else if (found == schemas.end()) {
             std::vector<std::string> names;
             for (const auto& s : schemas) names.push_back(s.component());
             throw UserError(fmt::format("{}: unknown section '{}'; allowed: {}", where, path.front(),
                                         fmt::join(names, ", ")));
         }
-        if (found->component() == "species" || found->component() == "contact")
+        else if (found->component() == "species" || found->component() == "contact")
             throw UserError(fmt::format("{}: arrays of tables such as [[{}]] cannot be overridden; edit the scene",
                                         where, found->component()));
-        if (path.size() != 2)
+        else if (path.size() != 2)
             throw UserError(fmt::format("{}: expected SECTION.KEY, e.g. relax.steps", where));
-        toml::table single;
-        single.insert(path[1], *parsed.get("value"));
-        found->validate(single, where, fmt::format("[{}]", path.front()));
+        else {
+            toml::table single;
+            single.insert(path[1], *parsed.get("value"));
+            found->validate(single, where, fmt::format("[{}]", path.front()));
+        }
     }
     toml::table* table = &root;
     std::stringstream parts(key);
@@ -179,7 +196,7 @@ const std::vector<Schema>& scene_schemas() {
     return schemas;
 }
 
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides, const Registry* registry) {
     toml::table root;
     try {
         root = toml::parse_file(path);
@@ -188,10 +205,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         if (!std::filesystem::exists(path)) throw UserError(fmt::format("{}: no such scene file", path));
         throw UserError(fmt::format("{}:{}:{}: not valid TOML: {}", path, where.line, where.column, e.description()));
     }
-    for (const auto& o : overrides) apply_override(root, o);
+    for (const auto& o : overrides) apply_override(root, o, registry);
 
     static const std::vector<std::string> sections = {"scene", "box", "species", "contact", "damping",
-                                                      "integrator", "start", "relax", "output"};
+                                                      "integrator", "start", "relax", "output", "protocol"};
     for (auto&& [key, node] : root) {
         const std::string k(key.str());
         if (std::find(sections.begin(), sections.end(), k) == sections.end())
@@ -216,6 +233,40 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.name = meta.string("name");
     scene.seed = static_cast<std::uint64_t>(meta.integer("seed"));
     scene.threads = static_cast<int>(meta.integer("threads"));
+
+    if (const toml::table* protocol = root["protocol"].as_table()) {
+        // A protocol defines its own particles and stages: the plain job's sections do not apply.
+        for (const char* plain : {"species", "contact", "box", "start", "relax"})
+            if (const toml::node* n = root[plain].node())
+                throw UserError(fmt::format("{}:{}: [{}] is not used when the scene runs a [protocol] (it defines its "
+                                            "own particles and stages); remove it", path, line_of(*n), plain));
+        const toml::node* name = protocol->get("name");
+        if (!name || !name->is_string())
+            throw UserError(fmt::format("{}:{}: [protocol] needs name = \"...\" (the protocol to run)", path,
+                                        line_of(*protocol)));
+        scene.protocol_name = name->as_string()->get();
+        toml::table params = *protocol;
+        params.erase("name");
+        const std::string where = fmt::format("{}:{}", path, line_of(*name));
+        scene.protocol = protocol_schema(registry, scene.protocol_name, where).validate(params, path, "[protocol]");
+        scene.damping = section("damping");
+        scene.integrator = section("integrator");
+        const ParamSet output = section("output");
+        scene.output_formats = output.string_list("formats");
+        scene.output_name = output.string("name");
+        std::ostringstream norm;
+        norm << "# normalised scene: " << path << "\n";
+        auto emit = [&](const std::string& header, const ParamSet& set, const std::string& extra = "") {
+            emit_table(norm, header, set, extra);
+        };
+        emit("[scene]", meta);
+        emit("[protocol]", scene.protocol, fmt::format("name = {}\n", format_value(scene.protocol_name)));
+        emit("[damping]", scene.damping);
+        emit("[integrator]", scene.integrator);
+        emit("[output]", output);
+        scene.normalised = norm.str();
+        return scene;
+    }
 
     const toml::array* species = root["species"].as_array();
     if (!species || species->empty())
@@ -271,10 +322,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         e.law(b, a) = law;
     }
 
-    const ParamSet damping = section("damping");
+    const ParamSet damping = scene.damping = section("damping");
     e.local_damping = damping.real("local");
     e.viscous_damping = damping.real("viscous") / u.rate();
-    const ParamSet integ = section("integrator");
+    const ParamSet integ = scene.integrator = section("integrator");
     e.safety = integ.real("safety");
     e.fixed_time_step = integ.real("time_step") / u.time();
     e.skin = integ.real("skin");
@@ -358,11 +409,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     // The normalised scene: every component with its defaults, for provenance.
     std::ostringstream norm;
     norm << "# normalised scene: " << path << "\n";
-    auto emit = [&](const std::string& header, const ParamSet& set) {
-        norm << header << "\n";
-        for (const auto& [k, v] : set.values()) norm << k << " = " << format_value(v) << "\n";
-        norm << "\n";
-    };
+    auto emit = [&](const std::string& header, const ParamSet& set) { emit_table(norm, header, set); };
     emit("[scene]", meta);
     emit("[box]", box);
     for (std::size_t k = 0; k < species->size(); ++k)

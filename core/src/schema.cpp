@@ -467,4 +467,52 @@ std::string format_value(const ParamValue& value) {
     return std::visit(Visitor{}, value);
 }
 
+Param real_param(std::string name, std::optional<double> default_value, std::string unit, std::string doc,
+                 std::optional<double> min, std::optional<double> max, bool min_exclusive, bool max_exclusive) {
+    Param p;
+    p.name = std::move(name);
+    p.type = ParamType::real;
+    if (default_value) p.default_value = *default_value;
+    p.unit = std::move(unit);
+    p.min = min;
+    p.max = max;
+    p.min_exclusive = min_exclusive;
+    p.max_exclusive = max_exclusive;
+    p.doc = std::move(doc);
+    return p;
+}
+
+Param integer_param(std::string name, std::optional<std::int64_t> default_value, std::string doc,
+                    std::optional<double> min, std::optional<double> max) {
+    Param p;
+    p.name = std::move(name);
+    p.type = ParamType::integer;
+    if (default_value) p.default_value = *default_value;
+    p.unit = "1";
+    p.min = min;
+    p.max = max;
+    p.doc = std::move(doc);
+    return p;
+}
+
+Param string_param(std::string name, std::optional<std::string> default_value, std::string doc,
+                   std::vector<std::string> choices) {
+    Param p;
+    p.name = std::move(name);
+    p.type = ParamType::string;
+    if (default_value) p.default_value = *default_value;
+    p.choices = std::move(choices);
+    p.doc = std::move(doc);
+    return p;
+}
+
+Param boolean_param(std::string name, bool default_value, std::string doc) {
+    Param p;
+    p.name = std::move(name);
+    p.type = ParamType::boolean;
+    p.default_value = default_value;
+    p.doc = std::move(doc);
+    return p;
+}
+
 }  // namespace packlab

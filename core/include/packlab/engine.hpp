@@ -71,6 +71,8 @@ public:
     double time() const { return m_time; }
     std::int64_t steps_done() const { return m_steps; }
     std::int64_t rebuilds() const { return m_rebuilds; }
+    // Restore the clock of a checkpointed run (the state itself goes in through the constructor).
+    void set_clock(double time, std::int64_t steps) { m_time = time; m_steps = steps; }
     const State& state() const { return m_state; }
     State& state() { return m_state; }          // call radii_changed() after editing radii
     const PeriodicBox& box() const { return m_box; }

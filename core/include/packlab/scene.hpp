@@ -10,6 +10,8 @@
 #include "packlab/schema.hpp"
 #include "packlab/units.hpp"
 
+namespace packlab { class Registry; }
+
 namespace packlab {
 
 struct SceneSpecies {
@@ -47,13 +49,21 @@ struct Scene {
     std::vector<std::string> output_formats;
     std::string output_name;
 
+    // A [protocol] scene: the protocol's name and its validated table; the plain job's fields
+    // (species, box, start, relax, engine) are then unused: the protocol builds its own.
+    std::string protocol_name;      // empty = the plain job (placement or start packing + relax)
+    ParamSet protocol;
+    ParamSet damping, integrator;   // validated [damping] and [integrator], SI, for protocols
+
     EngineConfig engine;            // reduced units; box edge filled in when known
     std::string normalised;         // the validated scene with defaults, as TOML
 };
 
 // Parse and validate. `overrides` are "dotted.key=value" strings (value in TOML syntax) applied
 // before validation, e.g. "relax.steps=500". Throws UserError naming the file and line.
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+// `registry` resolves [protocol] name and validates its table; null = no protocols known.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {},
+                 const Registry* registry = nullptr);
 
 // Every scene component's schema, for `packlab describe` and the docs.
 const std::vector<Schema>& scene_schemas();

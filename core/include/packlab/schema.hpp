@@ -81,6 +81,16 @@ private:
     std::vector<Param> m_params;
 };
 
+// Shorthands for declaring parameters (an empty default = required).
+Param real_param(std::string name, std::optional<double> default_value, std::string unit, std::string doc,
+                 std::optional<double> min = {}, std::optional<double> max = {}, bool min_exclusive = false,
+                 bool max_exclusive = false);
+Param integer_param(std::string name, std::optional<std::int64_t> default_value, std::string doc,
+                    std::optional<double> min = {}, std::optional<double> max = {});
+Param string_param(std::string name, std::optional<std::string> default_value, std::string doc,
+                   std::vector<std::string> choices = {});
+Param boolean_param(std::string name, bool default_value, std::string doc);
+
 // "0 <= x < 1", "x > 0", "one of: a, b", "" for unbounded: used in messages and descriptions.
 std::string describe_range(const Param& param);
 std::string format_value(const ParamValue& value);

@@ -1,0 +1,6 @@
+// The packlab version, for provenance.
+#pragma once
+
+namespace packlab {
+const char* version();
+}

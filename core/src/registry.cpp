@@ -1,0 +1,77 @@
+// The component registry.
+#include "packlab/registry.hpp"
+
+#include <algorithm>
+#include <fmt/format.h>
+#include <stdexcept>
+
+#include "packlab/error.hpp"
+#include "packlab/protocol.hpp"
+
+namespace packlab {
+
+std::string to_string(ComponentKind kind) { return kind == ComponentKind::protocol ? "protocol" : "metric"; }
+
+ComponentKind component_kind_from_name(const std::string& name) {
+    if (name == "protocol") return ComponentKind::protocol;
+    if (name == "metric") return ComponentKind::metric;
+    throw UserError(fmt::format("unknown component kind '{}'; kinds: protocol, metric", name));
+}
+
+void Registry::add_protocol(const std::string& name, Schema schema, ProtocolFactory factory) {
+    if (const ComponentInfo* other = find(ComponentKind::protocol, name))
+        throw std::runtime_error(fmt::format("protocol '{}' is already registered by plugin {} {} ({})", name,
+                                             other->plugin_id, other->plugin_version, other->plugin_file));
+    Entry e;
+    e.info.kind = ComponentKind::protocol;
+    e.info.name = name;
+    e.info.schema = std::move(schema);
+    e.info.plugin_id = m_current.id;
+    e.info.plugin_version = m_current.version;
+    e.info.plugin_file = m_current.file;
+    e.make_protocol = std::move(factory);
+    m_entries.push_back(std::move(e));
+}
+
+const ComponentInfo* Registry::find(ComponentKind kind, const std::string& name) const {
+    for (const auto& e : m_entries)
+        if (e.info.kind == kind && e.info.name == name) return &e.info;
+    return nullptr;
+}
+
+std::vector<const ComponentInfo*> Registry::components() const {
+    std::vector<const ComponentInfo*> out;
+    for (const auto& e : m_entries) out.push_back(&e.info);
+    std::sort(out.begin(), out.end(), [](const ComponentInfo* a, const ComponentInfo* b) {
+        return a->kind != b->kind ? a->kind < b->kind : a->name < b->name;
+    });
+    return out;
+}
+
+std::unique_ptr<Protocol> Registry::make_protocol(const std::string& name) const {
+    for (const auto& e : m_entries)
+        if (e.info.kind == ComponentKind::protocol && e.info.name == name) return e.make_protocol();
+    std::vector<std::string> known;
+    for (const auto& e : m_entries)
+        if (e.info.kind == ComponentKind::protocol) known.push_back(e.info.name);
+    throw UserError(fmt::format("unknown protocol '{}'; loaded: {}", name, known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", "))));
+}
+
+void Registry::begin_plugin(const PluginRecord& plugin) {
+    m_current = plugin;
+    m_current_first = m_entries.size();
+}
+
+void Registry::end_plugin(bool keep) {
+    if (keep) m_plugins.push_back(m_current);
+    else m_entries.erase(m_entries.begin() + static_cast<std::ptrdiff_t>(m_current_first), m_entries.end());
+    m_current = PluginRecord{};
+}
+
+const PluginRecord* Registry::plugin(const std::string& id) const {
+    for (const auto& p : m_plugins)
+        if (p.id == id) return &p;
+    return nullptr;
+}
+
+}  // namespace packlab

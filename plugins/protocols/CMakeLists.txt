@@ -1,0 +1,2 @@
+# Protocol plugins.
+add_subdirectory(vem)

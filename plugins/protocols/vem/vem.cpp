@@ -1,0 +1,421 @@
+// The void expansion method: placement, blow-up, void-expansion cycles to a target coordination
+// number, optional refinement of the last cycle, then the structural packing alone.
+#include "vem.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <iostream>
+#include <optional>
+
+#include "packlab/coordination.hpp"
+#include "packlab/engine.hpp"
+#include "packlab/error.hpp"
+#include "packlab/json.hpp"
+#include "packlab/packing.hpp"
+#include "packlab/placement.hpp"
+#include "packlab/plugin.hpp"
+#include "packlab/units.hpp"
+#include "packlab/version.hpp"
+#include "vem_checkpoint.hpp"
+
+namespace packlab::protocols {
+
+namespace {
+
+constexpr int structural = 0, void_species = 1;
+// Densest packing of equal spheres (FCC): no structure can exceed it.
+constexpr double max_volume_fraction = 0.7404804896930610;
+
+struct VemParams {
+    std::int64_t n_structural, n_void, blowup_steps, steps_per_cycle, max_cycles, seed;
+    std::int64_t blowup_relax_steps, refine_bisections, check_every;
+    double volume_fraction, radius, density_s, kn_s, ks_s, density_v, kn_v, ks_v, friction;
+    double initial_void_radius, target_cn, cn_tolerance, contact_tolerance, blowup_relax_tol;
+    std::string blowup_relax;
+};
+
+VemParams read_params(const ParamSet& p) {
+    VemParams v{};
+    v.n_structural = p.integer("n_structural");
+    v.n_void = p.integer("n_void");
+    v.volume_fraction = p.real("volume_fraction");
+    v.radius = p.real("radius_structural");
+    v.density_s = p.real("density_structural");
+    v.kn_s = p.real("normal_stiffness_structural");
+    v.ks_s = p.real("shear_stiffness_structural");
+    v.density_v = p.real("density_void");
+    v.kn_v = p.real("normal_stiffness_void");
+    v.ks_v = p.real("shear_stiffness_void");
+    v.friction = p.real("friction");
+    v.initial_void_radius = p.real("initial_void_radius");
+    v.blowup_steps = p.integer("blowup_steps");
+    v.blowup_relax = p.string("blowup_relax");
+    v.blowup_relax_steps = p.integer("blowup_relax_steps");
+    v.blowup_relax_tol = p.real("blowup_relax_tol");
+    v.steps_per_cycle = p.integer("steps_per_cycle");
+    v.max_cycles = p.integer("max_cycles");
+    v.target_cn = p.real("target_cn");
+    v.cn_tolerance = p.real("cn_tolerance");
+    v.refine_bisections = p.integer("refine_bisections");
+    v.contact_tolerance = p.real("contact_tolerance");
+    v.seed = p.integer("seed");
+    v.check_every = p.integer("check_every");
+    if (v.target_cn == 0.0) v.target_cn = default_target_cn(v.volume_fraction);
+    return v;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Every particle of `species` gets radius r; masses and the time step follow.
+void set_radius(Engine& engine, int species, double r) {
+    State& s = engine.state();
+    for (std::size_t i = 0; i < s.size(); ++i)
+        if (s.species[i] == species) s.radius[i] = r;
+    engine.radii_changed();
+}
+
+struct Row {
+    std::string stage;
+    std::int64_t index;
+    double void_radius;
+    CoordinationResult cn;
+};
+
+const char* history_header =
+    "stage,index,void_radius_rS,void_radius_m,cn,mean_overlap,max_overlap,strain_energy_J,kinetic_energy_J,steps,"
+    "time_step_s,wall_s\n";
+
+}  // namespace
+
+double default_target_cn(double phi) { return 4.7 + (phi - 0.40) * (6.0 - 4.7) / (0.64 - 0.40); }
+
+Schema vem_schema() {
+    Schema s("vem", "The void expansion method (Schenker, Filser and Gauckler 2009, 2010): void particles grown in "
+                    "cycles push the structural particles into a connected porous packing. Defaults are the paper's "
+                    "Table 1; see plugins/protocols/vem/README.md for the choices the papers leave open.");
+    s.add(integer_param("n_structural", 8000, "structural particles N_S", 1))
+        .add(integer_param("n_void", 1000, "void particles N_V (fewer = more heterogeneous)", 0))
+        .add(real_param("volume_fraction", 0.40, "1", "structural volume fraction Phi_S (sets the box)", 0.0,
+                        max_volume_fraction, true, true))
+        .add(real_param("radius_structural", 2.5e-7, "m", "structural radius r_S", 0.0, {}, true))
+        .add(real_param("density_structural", 3690.0, "kg/m^3", "structural density rho_S", 0.0, {}, true))
+        .add(real_param("normal_stiffness_structural", 1e3, "N/m", "structural normal stiffness k_n,S", 0.0, {}, true))
+        .add(real_param("shear_stiffness_structural", 1e-2, "N/m", "structural shear stiffness k_s,S (inert when friction = 0)", 0.0))
+        .add(real_param("density_void", 369.0, "kg/m^3", "void density rho_V", 0.0, {}, true))
+        .add(real_param("normal_stiffness_void", 1e2, "N/m", "void normal stiffness k_n,V", 0.0, {}, true))
+        .add(real_param("shear_stiffness_void", 1e-2, "N/m", "void shear stiffness k_s,V (inert when friction = 0)", 0.0))
+        .add(real_param("friction", 0.0, "1", "Coulomb friction mu of every contact (the paper: 0)", 0.0))
+        .add(real_param("initial_void_radius", 0.1, "r_S", "initial void radius r_V0, also the growth per cycle", 0.0, 1.0, true))
+        .add(integer_param("blowup_steps", 10, "blow-up steps m: structural particles start at r_S/(m+1)", 1, 1000))
+        .add(string_param("blowup_relax", std::string("steps"), "relaxation after each blow-up step",
+                          {"steps", "kinetic_energy", "unbalanced_force"}))
+        .add(integer_param("blowup_relax_steps", 20000, "steps after each blow-up step (the largest number with a criterion)", 0))
+        .add(real_param("blowup_relax_tol", 1e-8, "1", "criterion: kinetic energy per particle / (k_n,S r_S^2), or mean unbalanced / mean contact force", 0.0, {}, true))
+        .add(integer_param("steps_per_cycle", 20000, "steps after each void growth", 1))
+        .add(integer_param("max_cycles", 500, "bound on the number of expansion cycles", 1))
+        .add(real_param("target_cn", 0.0, "1", "structural coordination number to stop at; 0 = interpolated from (0.40, 4.7) to (0.64, 6.0)", 0.0, 12.0))
+        .add(real_param("cn_tolerance", 0.0, "1", "> 0: bisect the last cycle's void radius until |CN - target| <= this", 0.0))
+        .add(integer_param("refine_bisections", 8, "bound on the bisections of the last cycle", 1, 60))
+        .add(real_param("contact_tolerance", 0.0, "d_S", "centre distance below r_i + r_j + this (times d_S) counts as a contact", 0.0, 0.5))
+        .add(integer_param("seed", 1, "seed of the placement", 0))
+        .add(integer_param("check_every", 100, "steps between relaxation-criterion checks", 1));
+    return s;
+}
+
+void Vem::run(ProtocolContext& ctx) {
+    namespace fs = std::filesystem;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Scene& scene = *ctx.scene;
+    const VemParams v = read_params(*ctx.params);
+    std::ostream& log = *ctx.log;
+
+    // Checks of the method's own limits, before anything is written.
+    if (v.n_void == 0)
+        throw UserError(fmt::format("{}: [protocol] n_void = 0: without voids nothing pushes the structural particles "
+                                    "together, so the target CN {:.3g} can never be reached", scene.path, v.target_cn));
+    if (v.volume_fraction > 0.64)
+        log << fmt::format("warning: volume_fraction {} is above random close packing (0.64): the method is untested "
+                           "there and the target CN may not be reachable\n", v.volume_fraction);
+
+    // Reduced units from the structural species (METHOD.md s.2).
+    const UnitSystem u(v.radius, sphere_mass(v.radius, v.density_s), v.kn_s);
+    EngineConfig config;
+    const double unit_density = 3.0 / (4.0 * pi);
+    config.species.push_back({"structural", 1.0, unit_density, 1.0, v.ks_s / v.kn_s});
+    config.species.push_back({"void", v.initial_void_radius, (v.density_v / v.density_s) * unit_density,
+                              v.kn_v / v.kn_s, v.ks_v / v.kn_s});
+    config.laws.assign(4, PairLaw{true, v.friction, 0.0});
+    config.local_damping = scene.damping.real("local");
+    config.viscous_damping = scene.damping.real("viscous") / u.rate();
+    config.safety = scene.integrator.real("safety");
+    config.fixed_time_step = scene.integrator.real("time_step") / u.time();
+    config.skin = scene.integrator.real("skin");
+    config.sort_spatially = scene.integrator.boolean("sort");
+    // Box edge from the structural particles alone: L = r_S (4 pi N_S / (3 Phi_S))^(1/3).
+    config.box_edge = std::cbrt(4.0 * pi * static_cast<double>(v.n_structural) / (3.0 * v.volume_fraction));
+    if (config.fixed_time_step > 0)
+        log << "warning: [integrator] time_step is fixed, but VEM changes masses by orders of magnitude; the automatic "
+               "step (time_step = 0) is recommended\n";
+
+    const std::string checkpoint_path = (fs::path(ctx.out_dir) / "checkpoint.bin").string();
+    std::optional<Engine> engine;
+    VemCheckpoint progress;
+    progress.scene = scene.normalised;
+    progress.history_csv = history_header;
+    if (!ctx.resume_dir.empty()) {
+        progress = load_checkpoint(checkpoint_path);
+        if (progress.scene != scene.normalised)
+            throw UserError(fmt::format("{}: the checkpoint belongs to another scene (the scene or --set values "
+                                        "changed since it was written)", checkpoint_path));
+        engine.emplace(config, progress.state);
+        engine->set_clock(progress.engine_time, progress.engine_steps);
+        log << fmt::format("resuming after {} blow-up steps and {} cycles\n", progress.blowups_done, progress.cycles_done);
+    } else {
+        // Placement: structural particles at r_S/(m+1), then voids at r_V0, no overlaps (s.3.1).
+        State state;
+        Random rng(static_cast<std::uint64_t>(v.seed));
+        const PeriodicBox box(config.box_edge);
+        const double r0 = 1.0 / static_cast<double>(v.blowup_steps + 1);
+        try {
+            place_random(state, box,
+                         {{structural, v.n_structural, r0, sphere_mass(r0, config.species[0].density)},
+                          {void_species, v.n_void, v.initial_void_radius,
+                           sphere_mass(v.initial_void_radius, config.species[1].density)}},
+                         rng);
+        } catch (const UserError& e) {
+            throw UserError(fmt::format("{}: VEM placement: {}", scene.path, e.what()));
+        }
+        engine.emplace(config, std::move(state));
+    }
+    std::error_code ec;
+    fs::create_directories(ctx.out_dir, ec);
+    if (ec) throw UserError(fmt::format("{}: cannot create the output folder: {}", ctx.out_dir, ec.message()));
+    if (ctx.resume_dir.empty()) {
+        log << fmt::format("VEM: N_S = {}, N_V = {}, Phi_S = {}, box edge {} r_S ({} m), target CN {:.4g}\n",
+                           v.n_structural, v.n_void, v.volume_fraction, config.box_edge, config.box_edge * u.length(),
+                           v.target_cn);
+        log << "effects built:\n";
+        for (const auto& e : engine->effects()) log << "  - " << e << "\n";
+    }
+
+    const double wall_before = progress.wall_seconds;
+    auto wall = [&] { return wall_before + seconds_since(t0); };
+    auto measure = [&](const Engine& e) {
+        return coordination(e.state(), e.box(), structural, v.contact_tolerance * 2.0, 2.0);
+    };
+    auto add_row = [&](const std::string& stage, std::int64_t index, const Engine& e, const CoordinationResult& cn) {
+        const double void_r = stage == "blowup" ? v.initial_void_radius
+                                                : [&] {
+                                                      for (std::size_t i = 0; i < e.state().size(); ++i)
+                                                          if (e.state().species[i] == void_species) return e.state().radius[i];
+                                                      return 0.0;
+                                                  }();
+        // Structural strain energy: K_SS = 1/2 (reduced, two unit springs in series) times sum delta^2/2.
+        const double strain = 0.5 * cn.strain_energy_factor * u.energy();
+        progress.history_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stage, index, void_r,
+                                            void_r * u.length(), cn.mean_cn, cn.mean_overlap, cn.max_overlap, strain,
+                                            e.diagnostics().kinetic_energy * u.energy(), e.steps_done(),
+                                            e.time_step() * u.time(), wall());
+        write_file_atomically((fs::path(ctx.out_dir) / "history.csv").string(), progress.history_csv);
+    };
+    auto checkpoint = [&](const Engine& e) {
+        progress.state = e.state();
+        progress.engine_time = e.time();
+        progress.engine_steps = e.steps_done();
+        progress.wall_seconds = wall();
+        save_checkpoint(checkpoint_path, progress);
+    };
+    auto show = [&](const std::string& line) {
+        if (ctx.terminal) std::cerr << "\r\033[K" << line << std::flush;
+        else std::cerr << line << "\n";
+    };
+    auto stop_now = [&] { return ctx.stop_requested && ctx.stop_requested->load(); };
+    auto interrupted = [&](const std::string& where) {
+        if (ctx.terminal) std::cerr << "\n";
+        log << fmt::format("interrupted {}: the checkpoint is complete; continue with: packlab run --resume {}\n",
+                           where, ctx.out_dir);
+        ctx.interrupted = true;
+    };
+
+    // Blow-up: m steps of +r_S/(m+1) on every structural radius, each followed by relaxation.
+    const double n_particles = static_cast<double>(engine->state().size());
+    for (std::int64_t k = progress.blowups_done + 1; k <= v.blowup_steps; ++k) {
+        set_radius(*engine, structural, static_cast<double>(k + 1) / static_cast<double>(v.blowup_steps + 1));
+        if (v.blowup_relax == "steps") {
+            engine->run(v.blowup_relax_steps);
+        } else {
+            for (std::int64_t done = 0; done < v.blowup_relax_steps; done += v.check_every) {
+                engine->run(std::min(v.check_every, v.blowup_relax_steps - done));
+                const Diagnostics d = engine->diagnostics();
+                const bool calm = v.blowup_relax == "kinetic_energy"
+                                      ? d.kinetic_energy / n_particles < v.blowup_relax_tol
+                                      : d.contacts > 0 && d.mean_unbalanced / d.mean_force < v.blowup_relax_tol;
+                if (calm) break;
+            }
+        }
+        progress.blowups_done = k;
+        add_row("blowup", k, *engine, measure(*engine));
+        checkpoint(*engine);
+        show(fmt::format("VEM blow-up {}/{}  {:.0f} s", k, v.blowup_steps, wall()));
+        if (ctx.on_stage) ctx.on_stage(fmt::format("blowup {}", k));
+        if (stop_now()) return interrupted(fmt::format("after blow-up step {}", k));
+    }
+    if (ctx.terminal) std::cerr << "\n";
+
+    // Void expansion: cycle c adds r_V0 to the voids placed at r_V0, so r_V = (c + 1) r_V0; then
+    // steps_per_cycle steps, until the structural CN reaches the target (s.3.3-4). Radii are set
+    // as exact multiples so no rounding accumulates.
+    bool reached = false;
+    CoordinationResult last = measure(*engine);
+    std::int64_t cycle = progress.cycles_done;
+    while (!reached && cycle < v.max_cycles) {
+        const Engine before = *engine;
+        ++cycle;
+        set_radius(*engine, void_species, static_cast<double>(cycle + 1) * v.initial_void_radius);
+        engine->run(v.steps_per_cycle);
+        last = measure(*engine);
+        add_row("cycle", cycle, *engine, last);
+        const double per_cycle = wall() / static_cast<double>(std::max<std::int64_t>(cycle - progress.cycles_done, 1));
+        show(fmt::format("VEM cycle {}  r_V {:.3g} r_S  CN {:.3f} -> {:.3f}  {:.1f} s/cycle  (at most {} cycles, ETA <= {:.0f} s)",
+                         cycle, static_cast<double>(cycle + 1) * v.initial_void_radius, last.mean_cn, v.target_cn,
+                         per_cycle, v.max_cycles, per_cycle * static_cast<double>(v.max_cycles - cycle)));
+        if (ctx.on_stage) ctx.on_stage(fmt::format("cycle {}", cycle));
+        if (last.mean_cn >= v.target_cn) {
+            reached = true;
+            // Refinement: the CN jumps within one cycle, so whole r_V0 steps overshoot. Bisect the
+            // void radius of this cycle, each trial run from the state before it.
+            if (v.cn_tolerance > 0 && last.mean_cn - v.target_cn > v.cn_tolerance) {
+                double lo = static_cast<double>(cycle) * v.initial_void_radius;
+                double hi = static_cast<double>(cycle + 1) * v.initial_void_radius;
+                std::optional<Engine> best;
+                CoordinationResult best_cn = last;
+                for (std::int64_t b = 1; b <= v.refine_bisections; ++b) {
+                    Engine trial = before;
+                    const double mid = 0.5 * (lo + hi);
+                    set_radius(trial, void_species, mid);
+                    trial.run(v.steps_per_cycle);
+                    const CoordinationResult cn = measure(trial);
+                    add_row("refine", b, trial, cn);
+                    if (cn.mean_cn >= v.target_cn) {
+                        hi = mid;
+                        // The smallest radius that reaches the target is the refined result.
+                        best.emplace(std::move(trial));
+                        best_cn = cn;
+                        if (cn.mean_cn - v.target_cn <= v.cn_tolerance) break;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                if (best) {
+                    engine.emplace(std::move(*best));
+                    last = best_cn;
+                }
+            }
+            break;
+        }
+        progress.cycles_done = cycle;
+        checkpoint(*engine);
+        if (stop_now()) return interrupted(fmt::format("after cycle {}", cycle));
+    }
+    if (ctx.terminal) std::cerr << "\n";
+
+    // The result: delete the voids; the structural particles are the microstructure (s.3.5).
+    std::vector<std::string> warnings;
+    if (!reached)
+        warnings.push_back(fmt::format("the target CN {:.4g} was not reached: the cycle limit max_cycles = {} was hit "
+                                       "at CN {:.4g} (raise max_cycles, or add voids)", v.target_cn, v.max_cycles,
+                                       last.mean_cn));
+    if (v.cn_tolerance > 0 && reached && last.mean_cn - v.target_cn > v.cn_tolerance)
+        warnings.push_back(fmt::format("refinement ended at CN {:.4g}, outside target {:.4g} +- {} after {} bisections",
+                                       last.mean_cn, v.target_cn, v.cn_tolerance, v.refine_bisections));
+    const State& all = engine->state();
+    State structure;
+    for (std::size_t i = 0; i < all.size(); ++i)
+        if (all.species[i] == structural)
+            structure.add(all.id[i], structural, all.x[i], all.y[i], all.z[i], all.radius[i], all.mass[i]);
+    const CoordinationResult final_cn = coordination(structure, engine->box(), structural, v.contact_tolerance * 2.0, 2.0);
+    if (final_cn.mean_overlap > 0.02)
+        warnings.push_back(fmt::format("mean structural overlap {:.3g} of d_S exceeds 2 %: beyond the method's limit "
+                                       "(METHOD.md s.3.5); fewer voids or a lower target give a valid structure",
+                                       final_cn.mean_overlap));
+    if (final_cn.max_overlap > 0.05)
+        warnings.push_back(fmt::format("maximum structural overlap {:.3g} of d_S exceeds 5 %: beyond the method's limit",
+                                       final_cn.max_overlap));
+    if (!std::isfinite(final_cn.mean_cn) || engine->diagnostics().non_finite > 0)
+        throw NumericalError("VEM: the final structure has non-finite values");
+
+    Packing packing;
+    packing.box_edge = engine->box().edge() * u.length();
+    packing.species_names = {"structural"};
+    std::vector<std::size_t> order(structure.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return structure.id[a] < structure.id[b]; });
+    for (std::size_t i : order)
+        packing.particles.push_back({structure.id[i], 0, structure.x[i] * u.length(), structure.y[i] * u.length(),
+                                     structure.z[i] * u.length(), structure.radius[i] * u.length(), v.density_s});
+    std::vector<std::string> written;
+    for (const auto& f : scene.output_formats) {
+        const PackingFormat format = packing_format_from_name(f);
+        const char* ext = format == PackingFormat::native ? ".packing" : format == PackingFormat::lammps_data ? ".data"
+                          : format == PackingFormat::extended_xyz ? ".xyz" : ".xyzr";
+        const std::string file = (fs::path(ctx.out_dir) / (scene.output_name + ext)).string();
+        write_packing(file, packing, format);
+        written.push_back(file);
+    }
+    const double strain = 0.5 * final_cn.strain_energy_factor * u.energy();
+    const double total_wall = wall();
+
+    std::string plugins = "[";
+    if (ctx.registry)
+        for (const auto& p : ctx.registry->plugins())
+            plugins += fmt::format("{}{{\"id\": {}, \"version\": {}, \"file\": {}}}", plugins.size() > 1 ? ", " : "",
+                                   json_string(p.id), json_string(p.version), json_string(p.file));
+    plugins += "]";
+    std::string warn_json = "[";
+    for (const auto& w : warnings) warn_json += (warn_json.size() > 1 ? ", " : "") + json_string(w);
+    warn_json += "]";
+    const std::string json = fmt::format(
+        "{{\n  \"packlab_version\": {},\n  \"protocol\": \"vem\",\n  \"plugins\": {},\n  \"seed\": {},\n"
+        "  \"scene_file\": {},\n  \"scene\": {},\n"
+        "  \"result\": {{\"n_structural\": {}, \"cn\": {}, \"target_cn\": {}, \"target_reached\": {}, \"cycles\": {}, "
+        "\"void_radius_rS\": {}, \"mean_overlap\": {}, \"max_overlap\": {}, \"strain_energy_J\": {}, "
+        "\"box_edge_m\": {}}},\n"
+        "  \"timings\": {{\"wall_s\": {}, \"steps\": {}, \"particle_steps_per_s\": {}}},\n  \"warnings\": {}\n}}\n",
+        json_string(version()), plugins, v.seed, json_string(scene.path), json_string(scene.normalised),
+        structure.size(), json_number(final_cn.mean_cn), json_number(v.target_cn), reached ? "true" : "false", cycle,
+        json_number([&] {
+            for (std::size_t i = 0; i < all.size(); ++i)
+                if (all.species[i] == void_species) return all.radius[i];
+            return 0.0;
+        }()),
+        json_number(final_cn.mean_overlap), json_number(final_cn.max_overlap), json_number(strain),
+        json_number(packing.box_edge), json_number(total_wall), engine->steps_done(),
+        json_number(static_cast<double>(engine->steps_done()) * n_particles / std::max(total_wall, 1e-9)), warn_json);
+    write_file_atomically((fs::path(ctx.out_dir) / "run.json").string(), json);
+    write_file_atomically((fs::path(ctx.out_dir) / "scene.normalised.toml").string(), scene.normalised);
+    fs::remove(checkpoint_path, ec);  // finished: nothing left to resume
+
+    log << fmt::format("VEM done: {} cycles, CN {:.4g} (target {:.4g}), mean overlap {:.4g} and max {:.4g} of d_S, "
+                       "strain energy {:.4g} J, {:.1f} s\n", cycle, final_cn.mean_cn, v.target_cn,
+                       final_cn.mean_overlap, final_cn.max_overlap, strain, total_wall);
+    for (const auto& w : warnings) log << "warning: " << w << "\n";
+    for (const auto& f : written) log << "wrote " << f << "\n";
+    log << "outputs in " << ctx.out_dir << " (history.csv, run.json)\n";
+}
+
+}  // namespace packlab::protocols
+
+namespace {
+void register_vem(packlab::Registry& registry) {
+    registry.add_protocol("vem", packlab::protocols::vem_schema(),
+                          [] { return std::make_unique<packlab::protocols::Vem>(); });
+}
+}  // namespace
+
+PACKLAB_PLUGIN("packlab.vem", "1.0.0", "the void expansion method: porous packings with a dialled heterogeneity",
+               register_vem)

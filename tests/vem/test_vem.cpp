@@ -1,0 +1,226 @@
+// The VEM protocol end to end on small systems: target CN, bounds, determinism, resume, bad input.
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "packlab/error.hpp"
+#include "packlab/packing.hpp"
+#include "packlab/plugin_loader.hpp"
+#include "packlab/protocol.hpp"
+#include "packlab/registry.hpp"
+#include "packlab/scene.hpp"
+
+namespace fs = std::filesystem;
+using namespace packlab;
+
+namespace {
+
+Registry& registry() {
+    static Registry r = [] {
+        Registry reg;
+        load_plugin(std::string(PACKLAB_PLUGIN_OUTPUT_DIR) + "/vem.packlab.so", reg);
+        return reg;
+    }();
+    return r;
+}
+
+fs::path temp_dir(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("packlab_vem_" + std::to_string(::getpid())) / name;
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+// A small VEM scene: 150 structural and 150 void particles at Phi_S = 0.4.
+std::string small_scene(const std::string& extra = "") {
+    return "[protocol]\nname = \"vem\"\nn_structural = 150\nn_void = 150\nvolume_fraction = 0.4\n"
+           "steps_per_cycle = 1500\nblowup_steps = 4\nblowup_relax_steps = 800\nseed = 3\n" + extra;
+}
+
+struct Outcome {
+    Packing packing;
+    std::string history;
+    std::string run_json;
+    bool interrupted = false;
+};
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+Outcome run_scene(const fs::path& dir, const std::string& text, bool resume = false, int stop_after_stage = -1) {
+    const fs::path scene_path = dir / "scene.toml";
+    if (!resume) std::ofstream(scene_path) << text;
+    const Scene scene = load_scene(scene_path.string(), {}, &registry());
+    auto protocol = registry().make_protocol(scene.protocol_name);
+    std::atomic<bool> stop{false};
+    std::ostringstream log;
+    ProtocolContext ctx;
+    ctx.scene = &scene;
+    ctx.params = &scene.protocol;
+    ctx.registry = &registry();
+    ctx.out_dir = (dir / "out").string();
+    ctx.resume_dir = resume ? ctx.out_dir : "";
+    ctx.log = &log;
+    ctx.stop_requested = &stop;
+    int stages = 0;
+    ctx.on_stage = [&](const std::string&) {
+        if (++stages == stop_after_stage) stop = true;
+    };
+    protocol->run(ctx);
+    Outcome o;
+    o.interrupted = ctx.interrupted;
+    if (!o.interrupted) o.packing = read_packing((dir / "out" / "packing.packing").string());
+    o.history = slurp(dir / "out" / "history.csv");
+    o.run_json = slurp(dir / "out" / "run.json");
+    return o;
+}
+
+double json_value(const std::string& json, const std::string& key) {
+    const auto at = json.find("\"" + key + "\": ");
+    EXPECT_NE(at, std::string::npos) << key;
+    return std::stod(json.substr(at + key.size() + 4));
+}
+
+}  // namespace
+
+TEST(Vem, SmallRunReachesTheTargetWithinTheOverlapBound) {
+    const Outcome o = run_scene(temp_dir("small"), small_scene());
+    ASSERT_FALSE(o.interrupted);
+    ASSERT_EQ(o.packing.particles.size(), 150u);  // voids deleted
+    // Box from N_S and Phi_S alone: L = r_S (4 pi N_S / (3 Phi_S))^(1/3) (METHOD.md s.2).
+    EXPECT_NEAR(o.packing.box_edge, 2.5e-7 * std::cbrt(4.0 * 3.14159265358979 * 150 / (3 * 0.4)), 1e-15);
+    const double cn = json_value(o.run_json, "cn");
+    EXPECT_GE(cn, 4.7);  // the default target at Phi_S = 0.4
+    EXPECT_NE(o.run_json.find("\"target_reached\": true"), std::string::npos);
+    EXPECT_LT(json_value(o.run_json, "max_overlap"), 0.05);
+    EXPECT_EQ(o.run_json.find("null"), std::string::npos);  // no NaN or Inf anywhere
+    for (const auto& p : o.packing.particles) {
+        EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
+        EXPECT_DOUBLE_EQ(p.radius, 2.5e-7);  // fully blown up
+    }
+    // The history has every blow-up step and at least one cycle, CN last equal to the result.
+    EXPECT_NE(o.history.find("blowup,4,"), std::string::npos);
+    EXPECT_NE(o.history.find("cycle,1,"), std::string::npos);
+}
+
+TEST(Vem, SameSeedIsBitIdenticalAcrossRunsAndThreadCounts) {
+    omp_set_num_threads(1);
+    const Outcome a = run_scene(temp_dir("one"), small_scene());
+    omp_set_num_threads(2);
+    const Outcome b = run_scene(temp_dir("two"), small_scene());
+    const Outcome c = run_scene(temp_dir("again"), small_scene());
+    ASSERT_EQ(a.packing.particles.size(), b.packing.particles.size());
+    for (std::size_t i = 0; i < a.packing.particles.size(); ++i) {
+        EXPECT_EQ(a.packing.particles[i].x, b.packing.particles[i].x);
+        EXPECT_EQ(a.packing.particles[i].y, b.packing.particles[i].y);
+        EXPECT_EQ(b.packing.particles[i].z, c.packing.particles[i].z);
+    }
+}
+
+TEST(Vem, ResumeAfterAnInterruptionGivesTheIdenticalResult) {
+    const Outcome whole = run_scene(temp_dir("whole"), small_scene());
+    const fs::path dir = temp_dir("cut");
+    // Stop after the 6th stage: 4 blow-up steps and 2 cycles are checkpointed.
+    const Outcome first = run_scene(dir, small_scene(), false, 6);
+    ASSERT_TRUE(first.interrupted);
+    EXPECT_FALSE(fs::exists(dir / "out" / "packing.packing"));  // no half result
+    const Outcome rest = run_scene(dir, small_scene(), true);
+    ASSERT_FALSE(rest.interrupted);
+    ASSERT_EQ(whole.packing.particles.size(), rest.packing.particles.size());
+    for (std::size_t i = 0; i < whole.packing.particles.size(); ++i) {
+        EXPECT_EQ(whole.packing.particles[i].x, rest.packing.particles[i].x);
+        EXPECT_EQ(whole.packing.particles[i].y, rest.packing.particles[i].y);
+        EXPECT_EQ(whole.packing.particles[i].z, rest.packing.particles[i].z);
+    }
+    // The history of the resumed run equals the uninterrupted one except for wall times.
+    auto strip_wall = [](const std::string& h) {
+        std::string out;
+        std::istringstream in(h);
+        for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',')) + "\n";
+        return out;
+    };
+    EXPECT_EQ(strip_wall(whole.history), strip_wall(rest.history));
+}
+
+// Whole r_V0 steps overshoot the target (the CN jumps within a cycle); bisecting the last
+// cycle's void radius from the state before it must land closer, and never below the target.
+TEST(Vem, RefinementBisectsTheLastCycleTowardsTheTarget) {
+    const Outcome plain = run_scene(temp_dir("plain"), small_scene());
+    const double overshoot = json_value(plain.run_json, "cn");
+    ASSERT_GT(overshoot - 4.7, 0.02) << "this seed no longer overshoots; pick one that does";
+    const Outcome o = run_scene(temp_dir("refine"), small_scene("cn_tolerance = 0.02\nrefine_bisections = 8\n"));
+    EXPECT_NE(o.history.find("refine,1,"), std::string::npos);
+    const double cn = json_value(o.run_json, "cn");
+    EXPECT_GE(cn, 4.7);
+    EXPECT_LT(cn, overshoot);
+    // Either within the tolerance, or the run says it could not get there.
+    if (cn - 4.7 > 0.02) {
+        EXPECT_NE(o.run_json.find("refinement ended"), std::string::npos) << o.history;
+    }
+}
+
+TEST(Vem, BadParametersAreClearErrorsAndUnreachableTargetsAWarning) {
+    const fs::path dir = temp_dir("bad");
+    auto rejected = [&](const std::string& extra, const std::string& needle) {
+        std::ofstream(dir / "scene.toml") << small_scene(extra);
+        try {
+            const Scene scene = load_scene((dir / "scene.toml").string(), {}, &registry());
+            auto protocol = registry().make_protocol(scene.protocol_name);
+            std::ostringstream log;
+            ProtocolContext ctx;
+            ctx.scene = &scene;
+            ctx.params = &scene.protocol;
+            ctx.out_dir = (dir / "out").string();
+            ctx.log = &log;
+            protocol->run(ctx);
+            ADD_FAILURE() << "accepted: " << extra;
+        } catch (const UserError& e) {
+            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+        }
+        EXPECT_FALSE(fs::exists(dir / "out")) << extra;
+    };
+    // Duplicate keys are TOML errors, so each case overrides through a fresh key.
+    std::ofstream(dir / "scene.toml") << "";
+    rejected("radius_structural = -1e-7\n", "radius_structural");
+    rejected("initial_void_radius = 0.0\n", "initial_void_radius");
+    rejected("colour = 3\n", "unknown key 'colour'");
+    // Phi_S >= 0.74 and N_V = 0 need the keys replaced: build those scenes by hand.
+    auto replace = [](std::string s, const std::string& from, const std::string& to) {
+        s.replace(s.find(from), from.size(), to);
+        return s;
+    };
+    for (const auto& [text, needle] : std::vector<std::pair<std::string, std::string>>{
+             {replace(small_scene(), "volume_fraction = 0.4", "volume_fraction = 0.75"), "volume_fraction"},
+             {replace(small_scene(), "n_void = 150", "n_void = 0"), "n_void = 0"}}) {
+        std::ofstream(dir / "scene.toml") << text;
+        try {
+            const Scene scene = load_scene((dir / "scene.toml").string(), {}, &registry());
+            auto protocol = registry().make_protocol(scene.protocol_name);
+            std::ostringstream log;
+            ProtocolContext ctx;
+            ctx.scene = &scene;
+            ctx.params = &scene.protocol;
+            ctx.out_dir = (dir / "out").string();
+            ctx.log = &log;
+            protocol->run(ctx);
+            ADD_FAILURE() << "accepted " << needle;
+        } catch (const UserError& e) {
+            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+        }
+        EXPECT_FALSE(fs::exists(dir / "out"));
+    }
+    // A target the structure cannot reach in the cycles allowed: a warning in run.json, no hang.
+    const Outcome o = run_scene(temp_dir("unreachable"), small_scene("target_cn = 11.5\nmax_cycles = 3\n"));
+    EXPECT_NE(o.run_json.find("\"target_reached\": false"), std::string::npos);
+    EXPECT_NE(o.run_json.find("max_cycles = 3 was hit"), std::string::npos);
+}
