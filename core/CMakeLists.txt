@@ -13,6 +13,8 @@ add_library(packlab_core SHARED
   src/coordination.cpp
   src/version.cpp
   src/json.cpp
+  src/metric.cpp
+  src/result_io.cpp
   src/plugin_loader.cpp
 )
 target_include_directories(packlab_core PUBLIC

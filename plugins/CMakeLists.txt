@@ -5,3 +5,6 @@
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/protocols/CMakeLists.txt)
   add_subdirectory(protocols)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/metrics/CMakeLists.txt)
+  add_subdirectory(metrics)
+endif()

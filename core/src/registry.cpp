@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "packlab/error.hpp"
+#include "packlab/metric.hpp"
 #include "packlab/protocol.hpp"
 
 namespace packlab {
@@ -18,19 +19,27 @@ ComponentKind component_kind_from_name(const std::string& name) {
     throw UserError(fmt::format("unknown component kind '{}'; kinds: protocol, metric", name));
 }
 
-void Registry::add_protocol(const std::string& name, Schema schema, ProtocolFactory factory) {
-    if (const ComponentInfo* other = find(ComponentKind::protocol, name))
-        throw std::runtime_error(fmt::format("protocol '{}' is already registered by plugin {} {} ({})", name,
+Registry::Entry& Registry::add_entry(ComponentKind kind, const std::string& name, Schema schema) {
+    if (const ComponentInfo* other = find(kind, name))
+        throw std::runtime_error(fmt::format("{} '{}' is already registered by plugin {} {} ({})", to_string(kind), name,
                                              other->plugin_id, other->plugin_version, other->plugin_file));
     Entry e;
-    e.info.kind = ComponentKind::protocol;
+    e.info.kind = kind;
     e.info.name = name;
     e.info.schema = std::move(schema);
     e.info.plugin_id = m_current.id;
     e.info.plugin_version = m_current.version;
     e.info.plugin_file = m_current.file;
-    e.make_protocol = std::move(factory);
     m_entries.push_back(std::move(e));
+    return m_entries.back();
+}
+
+void Registry::add_protocol(const std::string& name, Schema schema, ProtocolFactory factory) {
+    add_entry(ComponentKind::protocol, name, std::move(schema)).make_protocol = std::move(factory);
+}
+
+void Registry::add_metric(const std::string& name, Schema schema, MetricFactory factory) {
+    add_entry(ComponentKind::metric, name, std::move(schema)).make_metric = std::move(factory);
 }
 
 const ComponentInfo* Registry::find(ComponentKind kind, const std::string& name) const {
@@ -48,13 +57,22 @@ std::vector<const ComponentInfo*> Registry::components() const {
     return out;
 }
 
-std::unique_ptr<Protocol> Registry::make_protocol(const std::string& name) const {
+const Registry::Entry& Registry::entry(ComponentKind kind, const std::string& name) const {
     for (const auto& e : m_entries)
-        if (e.info.kind == ComponentKind::protocol && e.info.name == name) return e.make_protocol();
+        if (e.info.kind == kind && e.info.name == name) return e;
     std::vector<std::string> known;
     for (const auto& e : m_entries)
-        if (e.info.kind == ComponentKind::protocol) known.push_back(e.info.name);
-    throw UserError(fmt::format("unknown protocol '{}'; loaded: {}", name, known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", "))));
+        if (e.info.kind == kind) known.push_back(e.info.name);
+    throw UserError(fmt::format("unknown {} '{}'; loaded: {}", to_string(kind), name,
+                                known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", "))));
+}
+
+std::unique_ptr<Protocol> Registry::make_protocol(const std::string& name) const {
+    return entry(ComponentKind::protocol, name).make_protocol();
+}
+
+std::unique_ptr<Metric> Registry::make_metric(const std::string& name, const ParamSet& params) const {
+    return entry(ComponentKind::metric, name).make_metric(params);
 }
 
 void Registry::begin_plugin(const PluginRecord& plugin) {

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Installs the packlab build into a temporary prefix, builds plugins/examples/hello_protocol
+# against it exactly as a third party would (find_package(packlab) via CMAKE_PREFIX_PATH), and
+# checks that the installed packlab lists the plugin and runs a scene with its protocol.
+# Usage: example_out_of_tree.sh BUILD_DIR EXAMPLE_SOURCE_DIR
+set -euo pipefail
+build=$1
+example=$2
+work=$(mktemp -d "${TMPDIR:-/tmp}/packlab_example.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+prefix=$work/prefix
+fail() { echo "example_out_of_tree: FAIL: $*" >&2; exit 1; }
+
+cmake --install "$build" --prefix "$prefix" >"$work/install.log" || { cat "$work/install.log"; fail "install"; }
+for f in bin/packlab lib/libpacklab_core.so include/packlab/plugin.hpp include/packlab/plugin_abi.h \
+         include/packlab/protocol.hpp lib/cmake/packlab/packlabConfig.cmake \
+         lib/cmake/packlab/packlabConfigVersion.cmake lib/cmake/packlab/packlabPlugin.cmake; do
+  [[ -e $prefix/$f ]] || fail "not installed: $f"
+done
+[[ -d $prefix/lib/packlab/plugins ]] || fail "no plugin folder lib/packlab/plugins in the install"
+
+# The installed packlab must not depend on the build tree: hide it from the loader's view by
+# running from elsewhere with a clean environment (RUNPATH $ORIGIN/../lib finds the library).
+unset PACKLAB_PLUGIN_PATH
+ldd "$prefix/bin/packlab" | grep -q "$prefix/bin/../lib/libpacklab_core.so" \
+  || { ldd "$prefix/bin/packlab"; fail "installed packlab does not use the installed libpacklab_core.so"; }
+
+# Build the example out of tree against the install.
+cmake -S "$example" -B "$work/hello" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
+  >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; fail "configure the example"; }
+cmake --build "$work/hello" >"$work/build.log" 2>&1 || { cat "$work/build.log"; fail "build the example"; }
+plugin=$work/hello/hello.packlab.so
+[[ -f $plugin ]] || fail "no $plugin"
+
+cd "$work"
+"$prefix/bin/packlab" --plugin "$plugin" list >"$work/list.txt" 2>&1 || { cat "$work/list.txt"; fail "list"; }
+grep -Eq '^  hello +example\.hello 1\.0\.0$' "$work/list.txt" || { cat "$work/list.txt"; fail "hello not listed"; }
+# The installed plugin folder is scanned by default: the installed in-tree plugins are listed too.
+for so in "$prefix"/lib/packlab/plugins/*.packlab.so; do
+  [[ -e $so ]] || continue
+  grep -qF "$so" "$work/list.txt" || { cat "$work/list.txt"; fail "installed plugin $so not discovered"; }
+done
+"$prefix/bin/packlab" --plugin "$plugin" describe protocol hello >"$work/describe.txt" 2>&1 \
+  || { cat "$work/describe.txt"; fail "describe"; }
+grep -q greeting "$work/describe.txt" || { cat "$work/describe.txt"; fail "describe shows no greeting"; }
+
+cat >"$work/hello.toml" <<'TOML'
+[scene]
+name = "greetings"
+seed = 5
+
+[protocol]
+name = "hello"
+greeting = "hi there"
+TOML
+"$prefix/bin/packlab" --plugin "$plugin" run "$work/hello.toml" -o "$work/out" >"$work/run.txt" 2>&1 \
+  || { cat "$work/run.txt"; fail "run"; }
+[[ -f $work/out/hello.txt ]] || { cat "$work/run.txt"; fail "no hello.txt"; }
+grep -q "hi there from scene 'greetings' (seed 5)" "$work/out/hello.txt" || { cat "$work/out/hello.txt"; fail "hello.txt"; }
+
+# Installed beside packlab's own plugins, it is found without --plugin.
+cmake --install "$work/hello" --prefix "$prefix" >/dev/null
+[[ -f $prefix/lib/packlab/plugins/hello.packlab.so ]] || fail "example plugin not installed into the plugin folder"
+"$prefix/bin/packlab" list >"$work/list2.txt" 2>&1 || { cat "$work/list2.txt"; fail "list (installed)"; }
+grep -q "$prefix/lib/packlab/plugins/hello.packlab.so" "$work/list2.txt" || { cat "$work/list2.txt"; fail "installed hello not found"; }
+echo "example_out_of_tree: OK"
