@@ -15,6 +15,7 @@ add_library(packlab_core SHARED
   src/json.cpp
   src/metric.cpp
   src/result_io.cpp
+  src/analysis.cpp
   src/plugin_loader.cpp
 )
 target_include_directories(packlab_core PUBLIC
@@ -34,7 +35,6 @@ target_compile_definitions(packlab_core PRIVATE
   PACKLAB_INSTALL_PLUGIN_SUBDIR="packlab/plugins")
 
 install(TARGETS packlab_core EXPORT packlabTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/packlab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")

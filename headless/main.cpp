@@ -171,7 +171,12 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
     RunArgs a = args;
     const bool resuming = !a.resume_dir.empty();
     if (resuming) {
-        if (!a.out_dir.empty() && fs::path(a.out_dir).lexically_normal() != fs::path(a.resume_dir).lexically_normal())
+        auto same_folder = [](const std::string& x, const std::string& y) {
+            std::error_code e1, e2;
+            const fs::path px = fs::weakly_canonical(x, e1), py = fs::weakly_canonical(y, e2);
+            return !e1 && !e2 && (px / "").lexically_normal() == (py / "").lexically_normal();
+        };
+        if (!a.out_dir.empty() && !same_folder(a.out_dir, a.resume_dir))
             throw packlab::UserError(fmt::format("-o {} and --resume {} differ: a resumed run writes into the folder it "
                                                  "resumes (give one of them)", a.out_dir, a.resume_dir));
         std::error_code ec;

@@ -5,6 +5,9 @@ include(GoogleTest)
 # packlab_add_test(NAME LABEL [EXTRA SOURCES...]): tests/<dir>/NAME.cpp linked with packlab_core.
 function(packlab_add_test name label)
   file(GLOB_RECURSE _src CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*/${name}.cpp")
+  if(NOT _src)
+    message(FATAL_ERROR "packlab_add_test(${name}): no tests/*/${name}.cpp")
+  endif()
   add_executable(${name} ${_src} ${ARGN})
   target_link_libraries(${name} PRIVATE packlab_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
@@ -42,3 +45,13 @@ add_test(NAME example_out_of_tree
           "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}/plugins/examples/hello_protocol")
 set_tests_properties(example_out_of_tree PROPERTIES LABELS plugins TIMEOUT 300
   ENVIRONMENT "OMP_WAIT_POLICY=passive")
+
+# Metric plugins: each test loads its plugin through the loader from the build's plugin folder.
+foreach(metric coordination density_fluctuation pore_size voronoi)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/metrics/test_${metric}.cpp AND TARGET ${metric})
+    packlab_add_test(test_${metric} metrics)
+    target_compile_definitions(test_${metric} PRIVATE PACKLAB_PLUGIN_OUTPUT_DIR="${PACKLAB_PLUGIN_OUTPUT_DIR}")
+    target_link_libraries(test_${metric} PRIVATE packlab_metrics_common)
+    add_dependencies(test_${metric} ${metric})
+  endif()
+endforeach()

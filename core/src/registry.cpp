@@ -67,6 +67,10 @@ const Registry::Entry& Registry::entry(ComponentKind kind, const std::string& na
                                 known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", "))));
 }
 
+const ComponentInfo& Registry::require(ComponentKind kind, const std::string& name) const {
+    return entry(kind, name).info;
+}
+
 std::unique_ptr<Protocol> Registry::make_protocol(const std::string& name) const {
     return entry(ComponentKind::protocol, name).make_protocol();
 }

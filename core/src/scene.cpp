@@ -108,16 +108,11 @@ int line_of(const toml::node& node) { return static_cast<int>(node.source().begi
 
 const Schema& protocol_schema(const Registry* registry, const std::string& name, const std::string& where) {
     if (!registry) throw UserError(fmt::format("{}: [protocol] needs the plugin registry (no plugins loaded)", where));
-    const ComponentInfo* info = registry->find(ComponentKind::protocol, name);
-    if (!info) {
-        std::vector<std::string> known;
-        for (const auto* c : registry->components())
-            if (c->kind == ComponentKind::protocol) known.push_back(c->name);
-        throw UserError(fmt::format("{}: unknown protocol '{}'; loaded: {}", where, name,
-                                    known.empty() ? std::string("none (no plugin provides one)")
-                                                  : fmt::format("{}", fmt::join(known, ", "))));
+    try {
+        return registry->require(ComponentKind::protocol, name).schema;
+    } catch (const UserError& e) {
+        throw UserError(fmt::format("{}: {}", where, e.what()));
     }
-    return info->schema;
 }
 
 void apply_override(toml::table& root, const std::string& assignment, const Registry* registry) {
@@ -208,13 +203,13 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     for (const auto& o : overrides) apply_override(root, o, registry);
 
     static const std::vector<std::string> sections = {"scene", "box", "species", "contact", "damping",
-                                                      "integrator", "start", "relax", "output", "protocol"};
+                                                      "integrator", "start", "relax", "output", "protocol", "metric"};
     for (auto&& [key, node] : root) {
         const std::string k(key.str());
         if (std::find(sections.begin(), sections.end(), k) == sections.end())
             throw UserError(fmt::format("{}:{}: unknown section '{}'; allowed: {}", path, line_of(node), k,
                                         fmt::join(sections, ", ")));
-        const bool array = (k == "species" || k == "contact");
+        const bool array = (k == "species" || k == "contact" || k == "metric");
         if (array && !node.is_array_of_tables())
             throw UserError(fmt::format("{}:{}: '{}' must be written as [[{}]] tables", path, line_of(node), k, k));
         if (!array && !node.is_table())
@@ -233,6 +228,34 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.name = meta.string("name");
     scene.seed = static_cast<std::uint64_t>(meta.integer("seed"));
     scene.threads = static_cast<int>(meta.integer("threads"));
+
+    // [[metric]] tables: the metrics to compute on the final packing, each validated now.
+    std::string metrics_normalised;
+    if (const toml::array* metrics = root["metric"].as_array()) {
+        for (std::size_t k = 0; k < metrics->size(); ++k) {
+            const toml::table& t = *(*metrics)[k].as_table();
+            const toml::node* name = t.get("name");
+            if (!name || !name->is_string())
+                throw UserError(fmt::format("{}:{}: [[metric]] #{} needs name = \"...\" (the metric to compute)", path,
+                                            line_of(t), k + 1));
+            const std::string metric = name->as_string()->get();
+            if (!registry)
+                throw UserError(fmt::format("{}:{}: [[metric]] needs the plugin registry (no plugins loaded)", path,
+                                            line_of(*name)));
+            const ComponentInfo* info = nullptr;
+            try {
+                info = &registry->require(ComponentKind::metric, metric);
+            } catch (const UserError& e) {
+                throw UserError(fmt::format("{}:{}: {}", path, line_of(*name), e.what()));
+            }
+            toml::table params = t;
+            params.erase("name");
+            scene.metrics.push_back({metric, info->schema.validate(params, path, fmt::format("[[metric]] #{}", k + 1))});
+            std::ostringstream m;
+            emit_table(m, "[[metric]]", scene.metrics.back().params, fmt::format("name = {}\n", format_value(metric)));
+            metrics_normalised += m.str();
+        }
+    }
 
     if (const toml::table* protocol = root["protocol"].as_table()) {
         // A protocol defines its own particles and stages: the plain job's sections do not apply.
@@ -264,7 +287,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         emit("[damping]", scene.damping);
         emit("[integrator]", scene.integrator);
         emit("[output]", output);
-        scene.normalised = norm.str();
+        scene.normalised = norm.str() + metrics_normalised;
         return scene;
     }
 
@@ -421,7 +444,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     emit("[start]", start);
     emit("[relax]", relax);
     emit("[output]", output);
-    scene.normalised = norm.str();
+    scene.normalised = norm.str() + metrics_normalised;
     return scene;
 }
 

@@ -188,7 +188,7 @@ bool has_protocol(const packlab::Registry& r, const std::string& name) {
 }
 
 TEST(PluginDiscovery, DefaultDirIsTheBuildsPluginFolder) {
-    EXPECT_EQ(fs::canonical(packlab::default_plugin_dir()), fs::canonical(PACKLAB_BINARY_DIR "/plugins-out"));
+    EXPECT_EQ(fs::weakly_canonical(packlab::default_plugin_dir()), fs::weakly_canonical(PACKLAB_BINARY_DIR "/plugins-out"));
 }
 
 TEST(PluginDiscovery, ScansPluginPathFolders) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "packlab/packing.hpp"
 #include "packlab/registry.hpp"
 #include "packlab/scene.hpp"
 #include "packlab/schema.hpp"
@@ -24,6 +25,7 @@ struct ProtocolContext {
     // Called after each finished stage/cycle with a short description (for the GUI and tests).
     std::function<void(const std::string& what)> on_stage;
     bool interrupted = false;              // set by the protocol when it stopped on stop_requested
+    Packing result;                        // the final packing (SI), for the scene's [[metric]]s
 };
 
 class Protocol {

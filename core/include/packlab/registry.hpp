@@ -41,6 +41,8 @@ public:
     void add_metric(const std::string& name, Schema schema, MetricFactory factory);
 
     const ComponentInfo* find(ComponentKind kind, const std::string& name) const;
+    // As find, but throws UserError naming the components of that kind that are loaded.
+    const ComponentInfo& require(ComponentKind kind, const std::string& name) const;
     std::vector<const ComponentInfo*> components() const;  // sorted by kind, then name
     const std::vector<PluginRecord>& plugins() const { return m_plugins; }
 

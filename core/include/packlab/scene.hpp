@@ -55,6 +55,13 @@ struct Scene {
     ParamSet protocol;
     ParamSet damping, integrator;   // validated [damping] and [integrator], SI, for protocols
 
+    // [[metric]] tables: computed on the final packing, in order.
+    struct MetricRequest {
+        std::string name;
+        ParamSet params;
+    };
+    std::vector<MetricRequest> metrics;
+
     EngineConfig engine;            // reduced units; box edge filled in when known
     std::string normalised;         // the validated scene with defaults, as TOML
 };

@@ -367,6 +367,7 @@ void Vem::run(ProtocolContext& ctx) {
         write_packing(file, packing, format);
         written.push_back(file);
     }
+    ctx.result = packing;
     const double strain = 0.5 * final_cn.strain_energy_factor * u.energy();
     const double total_wall = wall();
 
