@@ -22,8 +22,9 @@ done
 # The installed packlab must not depend on the build tree: hide it from the loader's view by
 # running from elsewhere with a clean environment (RUNPATH $ORIGIN/../lib finds the library).
 unset PACKLAB_PLUGIN_PATH
-ldd "$prefix/bin/packlab" | grep -q "$prefix/bin/../lib/libpacklab_core.so" \
-  || { ldd "$prefix/bin/packlab"; fail "installed packlab does not use the installed libpacklab_core.so"; }
+deps=$(ldd "$prefix/bin/packlab")
+grep -qF "$prefix/bin/../lib/libpacklab_core.so" <<<"$deps" \
+  || { echo "$deps"; fail "installed packlab does not use the installed libpacklab_core.so"; }
 
 # Build the example out of tree against the install.
 cmake -S "$example" -B "$work/hello" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \

@@ -16,10 +16,6 @@ namespace packlab::metrics {
 
 namespace {
 
-// 256^3 cells of 4 bytes is 64 MiB of counts and ~1e9 cell visits over all grids: the largest grid
-// worth a dense array. The paper stops at 33.
-constexpr int max_n_c = 256;
-
 // A hand-built ParamSet bypasses the schema's range check: refuse values an int cannot hold
 // before narrowing, so 2^32 + 5 is not read as 5.
 int to_int(std::int64_t value, const char* name) {
@@ -29,54 +25,6 @@ int to_int(std::int64_t value, const char* name) {
 }
 
 }  // namespace
-
-GridCounts count_grid(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z,
-                      double box_edge, int n_c) {
-    if (n_c < 1 || n_c > max_n_c)
-        throw UserError(fmt::format("density_fluctuation: grid n_c = {} is out of range 1 .. {}", n_c, max_n_c));
-    if (!(box_edge > 0) || !std::isfinite(box_edge))
-        throw UserError(fmt::format("density_fluctuation: the box edge {} is not a positive number", box_edge));
-    if (x.empty()) throw UserError("density_fluctuation: no particle centres to count");
-    const PeriodicBox box(box_edge);
-    const std::int64_t n = n_c;
-    const double scale = static_cast<double>(n_c) / box_edge;
-    // Cell of a wrapped coordinate: floor(x n_c / L); x just below L can round up to n_c, which is
-    // the last cell (the grid is half-open, [0, L) in n_c pieces).
-    auto cell = [&](double v) {
-        return std::min<std::int64_t>(static_cast<std::int64_t>(box.wrap(v) * scale), n - 1);
-    };
-    std::vector<std::uint32_t> counts(static_cast<std::size_t>(n * n * n), 0);
-    for (std::size_t k = 0; k < x.size(); ++k) {
-        if (!std::isfinite(x[k]) || !std::isfinite(y[k]) || !std::isfinite(z[k]))
-            throw UserError(fmt::format("density_fluctuation: particle {} has a non-finite centre ({}, {}, {})", k,
-                                        x[k], y[k], z[k]));
-        ++counts[static_cast<std::size_t>((cell(z[k]) * n + cell(y[k])) * n + cell(x[k]))];
-    }
-    GridCounts g;
-    g.n_c = n_c;
-    g.cells = n * n * n;
-    g.particles = static_cast<std::int64_t>(x.size());
-    std::uint64_t sum_sq = 0;
-    for (std::uint32_t c : counts) {
-        sum_sq += static_cast<std::uint64_t>(c) * c;
-        g.max_count = std::max<std::int64_t>(g.max_count, c);
-    }
-    // Population variance over M = n_c^3 cells with mean E = N/M:
-    //   sigma^2 = sum c^2 / M - E^2, so (sigma/E)^2 = (M sum c^2 - N^2) / N^2.
-    // The numerator is an exact integer (>= 0 by Cauchy-Schwarz); 128 bits hold it for any N and
-    // M that fit in memory, so an even grid gives exactly 0, not a rounding residue.
-    __extension__ typedef unsigned __int128 u128;
-    const u128 numerator = static_cast<u128>(g.cells) * sum_sq -
-                           static_cast<u128>(g.particles) * static_cast<u128>(g.particles);
-    g.sigma_over_e = static_cast<double>(std::sqrt(static_cast<long double>(numerator)) /
-                                         static_cast<long double>(g.particles));
-    return g;
-}
-
-double poisson_sigma_over_e(int n_c, std::int64_t particles) {
-    const double cells = static_cast<double>(n_c) * n_c * n_c;
-    return std::sqrt((cells - 1.0) / static_cast<double>(particles));
-}
 
 Schema density_fluctuation_schema() {
     Schema s("density_fluctuation",
@@ -126,30 +74,40 @@ Result DensityFluctuation::compute(const Frame& frame) const {
     curve.doc = "per grid of n_c^3 cubic cells (origin at the box origin): spacing L/n_c in units of d_S = 2 r_S; "
                 "sigma/E of the centre counts with the population standard deviation (divided by n_c^3); "
                 "poisson_sigma_over_E = sqrt((n_c^3 - 1)/N), the root-mean-square value for N uniform random centres";
-    double i_df = 0.0, i_df_poisson = 0.0, uninformative_sum = 0.0;
-    int first_single = 0;
+    double i_df = 0.0, i_df_poisson = 0.0, blind_sum = 0.0;
+    int first_blind = 0;
     for (int n_c = 2; n_c <= m_n_c_max; ++n_c) {
         const GridCounts g = count_grid(x, y, z, frame.box_edge, n_c);
         const double poisson = poisson_sigma_over_e(n_c, n);
-        curve.rows.push_back({static_cast<double>(n_c), frame.box_edge / n_c / d_s, g.sigma_over_e, poisson});
+        const double spacing = frame.box_edge / n_c;
+        curve.rows.push_back({static_cast<double>(n_c), spacing / d_s, g.sigma_over_e, poisson});
         i_df += g.sigma_over_e;
         i_df_poisson += poisson;
-        // With at most one centre per cell, sum c^2 = N and sigma/E = sqrt(n_c^3/N - 1) whatever the
-        // arrangement: such a grid measures N, not structure. Finer grids stay that way for
-        // non-overlapping spheres once the cell diagonal is below d, i.e. L/n_c < d/sqrt(3).
-        if (g.max_count <= 1) {
-            if (first_single == 0) first_single = n_c;
-            uninformative_sum += g.sigma_over_e;
+        // A cell whose diagonal sqrt(3) L/n_c is shorter than d_S holds at most one centre of
+        // spheres that do not overlap, so sum c^2 = N and sigma/E = sqrt(n_c^3/N - 1) for every such
+        // packing: the grid adds a constant fixed by N, not by the structure.
+        if (std::sqrt(3.0) * spacing < d_s) {
+            if (first_blind == 0) first_blind = n_c;
+            blind_sum += g.sigma_over_e;
         }
     }
     if (!std::isfinite(i_df)) throw NumericalError("density_fluctuation: I_df is not finite");
-    if (first_single != 0)
+    if (first_blind != 0)
         r.warnings.push_back(fmt::format(
-            "grids from n_c = {} (spacing {:.3g} d_S) on hold at most one centre per cell ({} of {} grids): their "
-            "sigma/E = sqrt(n_c^3/N - 1) depends on N only, not on the arrangement, and they contribute {:.4g} of "
-            "I_df = {:.4g}; consider a smaller n_c_max",
-            first_single, frame.box_edge / first_single / d_s, m_n_c_max - first_single + 1, m_n_c_max - 1,
-            uninformative_sum, i_df));
+            "grids n_c = {} .. {} have cells whose diagonal is shorter than d_S: without overlaps each holds at most "
+            "one centre, so their sigma/E = sqrt(n_c^3/N - 1) is the same for every packing of N spheres; they add "
+            "{:.4g} to I_df = {:.4g} (consider n_c_max < {})",
+            first_blind, m_n_c_max, blind_sum, i_df, first_blind));
+    // Fewer than one centre per ten cells: the finest grids measure counting (shot) noise, which
+    // grows like sqrt(n_c^3/N) and outweighs the structural part of I_df; I_df of packings with
+    // different N are then not comparable (I_df / I_df_poisson is a fairer comparison).
+    const double cells_max = std::pow(static_cast<double>(m_n_c_max), 3);
+    if (cells_max > 10.0 * static_cast<double>(n))
+        r.warnings.push_back(fmt::format(
+            "the finest grid has {:.0f} cells for {} centres (more than 10 per centre): the largest n_c measure "
+            "counting noise ~ sqrt(n_c^3/N) more than structure; compare I_df with I_df_poisson = {:.4g} or use a "
+            "smaller n_c_max",
+            cells_max, n, i_df_poisson));
 
     r.scalars.push_back({"I_df", i_df, 0.0, "1",
                          "sum over n_c = 2 .. n_c_max of sigma/E (population std, grid origin at the box origin); "
