@@ -13,7 +13,11 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "packlab/analysis.hpp"
 #include "packlab/error.hpp"
+#include "packlab/json.hpp"
+#include "packlab/result_io.hpp"
+#include "packlab/version.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/plugin_loader.hpp"
 #include "packlab/protocol.hpp"
@@ -106,6 +110,27 @@ struct RunArgs {
 const char* const resume_scene_file = "scene.toml";
 const char* const resume_overrides_file = "overrides.txt";
 
+// Prints each result's scalars, one line each: what a user wants to see at the end of a run.
+void print_results(const std::vector<packlab::Result>& results) {
+    for (const auto& r : results) {
+        std::cout << r.metric << ":\n";
+        for (const auto& s : r.scalars)
+            std::cout << fmt::format("  {:<24} {:<14.6g} +- {:<10.3g} {}\n", s.name, s.value, s.error,
+                                     s.unit == "1" ? "" : s.unit);
+        for (const auto& w : r.warnings) std::cout << "  warning: " << w << "\n";
+    }
+}
+
+// The scene's [[metric]]s on the packing a run made, into DIR/results.json and CSVs.
+void run_scene_metrics(const packlab::Scene& scene, const packlab::Registry& registry, const packlab::Packing& packing,
+                       const std::string& out_dir) {
+    if (scene.metrics.empty()) return;
+    const auto results = packlab::run_metrics(registry, packing, scene.metrics);
+    packlab::write_results(out_dir, results);
+    print_results(results);
+    std::cout << "metrics written to " << (fs::path(out_dir) / "results.json").string() << "\n";
+}
+
 int run_protocol(const packlab::Scene& scene, const packlab::Registry& registry, const RunArgs& args,
                  const std::string& out_dir, bool resuming) {
     std::unique_ptr<packlab::Protocol> protocol = registry.make_protocol(scene.protocol_name);
@@ -160,10 +185,11 @@ int run_protocol(const packlab::Scene& scene, const packlab::Registry& registry,
         throw;
     }
     std::cout.flush();
-    if (g_stop_requested.load()) {
+    if (g_stop_requested.load() || ctx.interrupted) {
         std::cerr << fmt::format("packlab: stopped before the end; continue with: packlab run --resume {}\n", out_dir);
         return 128 + SIGINT;
     }
+    run_scene_metrics(scene, registry, ctx.result, out_dir);
     return 0;
 }
 
@@ -214,10 +240,34 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
         if (resuming)
             throw packlab::UserError(fmt::format("--resume: scene {} runs no [protocol]; only protocol runs can be "
                                                  "resumed", a.scene_path));
-        packlab::run_plain_job(scene, a.out_dir, make_progress(), std::cout);
+        const packlab::Packing packing = packlab::run_plain_job(scene, a.out_dir, make_progress(), std::cout);
+        run_scene_metrics(scene, registry, packing, a.out_dir);
         return 0;
     }
     return run_protocol(scene, registry, a, a.out_dir, resuming);
+}
+
+// ---- analyze -----------------------------------------------------------------------------------------
+
+int analyze_command(const std::string& packing_path, const std::vector<std::string>& metrics, double box,
+                    const std::string& out_dir, const std::vector<std::string>& plugin_files) {
+    packlab::Registry registry;
+    packlab::discover_plugins(plugin_files, registry);
+    const auto requests = packlab::default_metric_requests(registry, metrics);
+    if (requests.empty()) throw packlab::UserError("analyze: no metric plugins are loaded");
+    const packlab::Packing packing = packlab::read_packing(packing_path, box);
+    // Everything is computed before the output folder is touched.
+    const auto results = packlab::run_metrics(registry, packing, requests);
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec) throw packlab::UserError(fmt::format("{}: cannot create the output folder: {}", out_dir, ec.message()));
+    const std::string provenance = fmt::format("{{\"packlab_version\": {}, \"packing\": {}, \"particles\": {}}}",
+                                               packlab::json_string(packlab::version()),
+                                               packlab::json_string(packing_path), packing.particles.size());
+    const auto files = packlab::write_results(out_dir, results, provenance);
+    print_results(results);
+    for (const auto& f : files) std::cout << "wrote " << f << "\n";
+    return 0;
 }
 
 // ---- list, describe --------------------------------------------------------------------------------
@@ -308,6 +358,16 @@ int main(int argc, char** argv) {
     CLI::App* list = app.add_subcommand("list", "list the loaded components (by kind) and plugins");
     list->fallthrough();
 
+    std::string analyze_packing, analyze_out;
+    std::vector<std::string> analyze_metrics;
+    double analyze_box = 0.0;
+    CLI::App* analyze = app.add_subcommand("analyze", "compute DOH metrics of a packing file into a folder");
+    analyze->fallthrough();
+    analyze->add_option("packing", analyze_packing, "packing file (native, LAMMPS data, extended XYZ, x y z r)")->required();
+    analyze->add_option("--metric", analyze_metrics, "a metric to compute (repeatable; default: every loaded metric)");
+    analyze->add_option("--box", analyze_box, "box edge, in the file's length unit, for plain x y z r files");
+    analyze->add_option("-o,--output", analyze_out, "output folder (created if missing)")->required();
+
     std::string describe_kind, describe_name;
     CLI::App* describe = app.add_subcommand(
         "describe", "print the parameters of a component (protocol, metric) or of a scene section (scene SECTION)");
@@ -324,6 +384,7 @@ int main(int argc, char** argv) {
     try {
         if (*run) return run_command(run_args, plugin_files);
         if (*list) return list_command(plugin_files);
+        if (*analyze) return analyze_command(analyze_packing, analyze_metrics, analyze_box, analyze_out, plugin_files);
         if (*describe) return describe_command(describe_kind, describe_name, plugin_files);
     } catch (const packlab::UserError& e) {
         std::cerr << "packlab: error: " << e.what() << "\n";

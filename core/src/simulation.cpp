@@ -121,7 +121,7 @@ StageReport relax(Engine& engine, const Scene& scene, std::string* log_csv, cons
     return report;
 }
 
-void run_plain_job(const Scene& scene, const std::string& out_dir, const ProgressFn& progress, std::ostream& log) {
+Packing run_plain_job(const Scene& scene, const std::string& out_dir, const ProgressFn& progress, std::ostream& log) {
     namespace fs = std::filesystem;
     // Everything that can fail on the user's input happens before the output folder is touched.
     State state = initial_state(scene);
@@ -181,6 +181,7 @@ void run_plain_job(const Scene& scene, const std::string& out_dir, const Progres
     write_file_atomically((fs::path(out_dir) / "scene.normalised.toml").string(), scene.normalised);
     write_file_atomically((fs::path(out_dir) / "run.log").string(), run_log);
     log << "outputs in " << out_dir << "\n";
+    return packing;
 }
 
 }  // namespace packlab

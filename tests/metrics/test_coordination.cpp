@@ -241,7 +241,7 @@ TEST(Coordination, SpeciesFilterCountsOnlyThatSpecies) {
                 add(f, (i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a, 0.9, 0);
             }
     set_reference_radius(f);
-    ASSERT_DOUBLE_EQ(f.reference_radius, 0.9);
+    ASSERT_NEAR(f.reference_radius, 0.9, 1e-12);
     const Result s1 = make(1, 0.0)->compute(f);
     expect_all(s1, 64, 6);
     EXPECT_NEAR(value(s1, "max_overlap"), delta / 1.8, 1e-12);

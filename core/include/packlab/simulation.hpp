@@ -36,7 +36,7 @@ StageReport relax(Engine& engine, const Scene& scene, std::string* log_csv, cons
 
 // The whole plain job into `out_dir` (created if needed): packing files, stages.csv, log.csv,
 // run.log, scene.normalised.toml. Output files are written atomically.
-void run_plain_job(const Scene& scene, const std::string& out_dir, const ProgressFn& progress,
-                   std::ostream& log);
+// Returns the final packing (SI), for the scene's metrics.
+Packing run_plain_job(const Scene& scene, const std::string& out_dir, const ProgressFn& progress, std::ostream& log);
 
 }  // namespace packlab

@@ -273,6 +273,15 @@ void Vem::run(ProtocolContext& ctx) {
     bool reached = false;
     CoordinationResult last = measure(*engine);
     std::int64_t cycle = progress.cycles_done;
+    // For the progress line only: the CN jumps when structure and voids together approach
+    // random close packing, Phi_S + N_V 4/3 pi r_V^3 / L^3 ~ 0.64, which gives an expected count.
+    const double box_volume = std::pow(config.box_edge, 3);
+    const double r_jam = std::cbrt(std::max(0.64 - v.volume_fraction, 0.0) * box_volume /
+                                   (static_cast<double>(v.n_void) * 4.0 / 3.0 * pi));
+    const auto expected_cycles =
+        std::min<std::int64_t>(v.max_cycles, static_cast<std::int64_t>(std::ceil(r_jam / v.initial_void_radius)));
+    const double cycles_start_wall = wall();
+    const std::int64_t cycles_start = cycle;
     while (!reached && cycle < v.max_cycles) {
         const Engine before = *engine;
         ++cycle;
@@ -280,10 +289,13 @@ void Vem::run(ProtocolContext& ctx) {
         engine->run(v.steps_per_cycle);
         last = measure(*engine);
         add_row("cycle", cycle, *engine, last);
-        const double per_cycle = wall() / static_cast<double>(std::max<std::int64_t>(cycle - progress.cycles_done, 1));
-        show(fmt::format("VEM cycle {}  r_V {:.3g} r_S  CN {:.3f} -> {:.3f}  {:.1f} s/cycle  (at most {} cycles, ETA <= {:.0f} s)",
-                         cycle, static_cast<double>(cycle + 1) * v.initial_void_radius, last.mean_cn, v.target_cn,
-                         per_cycle, v.max_cycles, per_cycle * static_cast<double>(v.max_cycles - cycle)));
+        const double per_cycle = (wall() - cycles_start_wall) / static_cast<double>(cycle - cycles_start);
+        const std::string eta = cycle < expected_cycles
+                                    ? fmt::format("ETA ~{:.0f} s", per_cycle * static_cast<double>(expected_cycles - cycle))
+                                    : std::string("ETA: any cycle now");
+        show(fmt::format("VEM cycle {}  r_V {:.3g} r_S  CN {:.3f} -> {:.3f}  {:.1f} s/cycle  {}", cycle,
+                         static_cast<double>(cycle + 1) * v.initial_void_radius, last.mean_cn, v.target_cn, per_cycle,
+                         eta));
         if (ctx.on_stage) ctx.on_stage(fmt::format("cycle {}", cycle));
         if (last.mean_cn >= v.target_cn) {
             reached = true;
