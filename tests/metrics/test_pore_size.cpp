@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <toml++/toml.h>
 #include <vector>
@@ -186,6 +187,8 @@ TEST(PoreSizeMetric, PoissonSpheresMatchTorquato) {
     }
     ASSERT_GT(used, 40);
     EXPECT_LT(chi2 / used, 3.0) << "chi^2 = " << chi2 << " over " << used << " points";
+    std::printf("[ info ] Poisson eta %.2f: pore fraction %.5f +- %.5f (exact %.5f), chi^2 / point %.3f over %d\n", eta,
+                pf, error(res, "pore_fraction"), std::exp(-eta), chi2 / used, used);
 
     // E[r_P] / R = int_0^inf exp(-eta((1+x)^3 - 1)) dx, by the trapezoidal rule (integrand smooth
     // and negligible beyond x = 6 at eta = 0.5).
@@ -242,16 +245,17 @@ TEST(PoreSizeErfcFit, DegenerateDataIsANumericalError) {
 }
 
 // The reported Monte Carlo error of a (batch means) must be the real scatter of a between
-// independent seeds on one packing: the mean reported error over 20 seeds against the std of a
-// over those seeds. The std of 20 values is known to about 1/sqrt(2 * 19) = 16 %, the mean of 20
-// batch-means errors to about 4 %, so the ratio must lie within 1/1.5 .. 1.5 (about 2.5 sigma).
-// Also for b. And the error must fall as 1/sqrt(samples): 4x the samples, half the error (mean
-// over 5 seeds each, known to ~7 %: ratio within 0.38 .. 0.66).
+// independent seeds on one packing: the mean reported error over 40 seeds against the std of a
+// over those seeds. The std of 40 values is known to about 1/sqrt(2 * 39) = 11 %, the mean of 40
+// batch-means errors (20 batches each) to about 2.5 %, so the ratio must lie within 1/1.5 .. 1.5
+// (about 3.5 sigma; with 20 seeds a ratio of 1.7 turned up once by chance). Also for b. And the
+// error must fall as 1/sqrt(samples): 4x the samples, half the error (mean over 10 seeds, known
+// to ~5 %, against the 40: ratio within 0.38 .. 0.66, about 4 sigma).
 TEST(PoreSizeMetric, MonteCarloErrorMatchesSpreadOverSeeds) {
     const Frame frame = random_packing(1000, 0.3, 21);
     std::vector<double> a, b, a_err, b_err;
-    for (int seed = 1; seed <= 20; ++seed) {
-        const Result r = make("samples = 40000\nseed = " + std::to_string(seed) + "\n")->compute(frame);
+    for (int seed = 1; seed <= 40; ++seed) {
+        const Result r = make("samples = 30000\nseed = " + std::to_string(seed) + "\n")->compute(frame);
         a.push_back(value(r, "a"));
         b.push_back(value(r, "b"));
         a_err.push_back(error(r, "a"));
@@ -264,11 +268,14 @@ TEST(PoreSizeMetric, MonteCarloErrorMatchesSpreadOverSeeds) {
     EXPECT_LT(ratio_b, 1.5) << "reported " << mean_of(b_err) << ", spread " << std_of(b);
 
     std::vector<double> a_err4;
-    for (int seed = 101; seed <= 105; ++seed)
-        a_err4.push_back(error(make("samples = 160000\nseed = " + std::to_string(seed) + "\n")->compute(frame), "a"));
-    const double scaling = mean_of(a_err4) / mean_of(std::vector<double>(a_err.begin(), a_err.begin() + 5));
+    for (int seed = 101; seed <= 110; ++seed)
+        a_err4.push_back(error(make("samples = 120000\nseed = " + std::to_string(seed) + "\n")->compute(frame), "a"));
+    const double scaling = mean_of(a_err4) / mean_of(a_err);
     EXPECT_GT(scaling, 0.38);
     EXPECT_LT(scaling, 0.66);
+    std::printf("[ info ] a: mean MC error %.3g, spread over seeds %.3g (ratio %.3f); b ratio %.3f; error at 4x samples "
+                "/ error = %.3f\n",
+                mean_of(a_err), std_of(a), ratio_a, ratio_b, scaling);
 }
 
 // Simple cubic lattice of spacing s: every point of space lies within s sqrt(3)/2 of a lattice

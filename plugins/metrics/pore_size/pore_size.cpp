@@ -281,7 +281,7 @@ Result PoreSize::compute(const Frame& frame) const {
                            "sqrt(p (1 - p) / samples)"});
     res.scalars.push_back({"mean_pore_radius", mean, mean_error, "r_S",
                            fmt::format("mean distance from a pore-space point to the nearest particle surface, over "
-                                       "the pore samples; error: standard error of the mean (sample std / sqrt(n)). {}",
+                                       "the pore samples; error: standard error of the mean (sample std / sqrt(n)). Pore size: {}",
                                        kWhich)});
     res.scalars.push_back({"samples", static_cast<double>(samples), 0.0, "1", "sample points drawn (exact)"});
     res.scalars.push_back({"pore_samples", static_cast<double>(n_pore), 0.0, "1",
