@@ -12,3 +12,9 @@ target_link_libraries(packlab_bench PRIVATE packlab_core benchmark::benchmark)
 target_compile_definitions(packlab_bench PRIVATE
   PACKLAB_PEERS_DIR="${PROJECT_SOURCE_DIR}/../shared/bench/peers"
   PACKLAB_BENCH_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenes")
+
+# The four DOH metrics on 8000 structural spheres of dense.data (bench/README.md).
+add_executable(packlab_metrics_bench metrics_bench.cpp)
+target_link_libraries(packlab_metrics_bench PRIVATE packlab_core benchmark::benchmark)
+target_compile_definitions(packlab_metrics_bench PRIVATE
+  PACKLAB_PEERS_DIR="${PROJECT_SOURCE_DIR}/../shared/bench/peers")
