@@ -9,6 +9,7 @@
 #include "../../plugins/metrics/voronoi/voronoi.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -91,14 +92,15 @@ Frame rsa_frame(std::int64_t n, double phi, std::uint64_t seed, std::int64_t n2 
 }
 
 // Lattice of n^3 unit cells of edge a = L/n with the given basis (fractions of a), all shifted by
-// (0.25, 0.25, 0.25) a so that no centre lies on the box boundary.
-Frame lattice_frame(int n, const std::vector<std::array<double, 3>>& basis, double edge, double r) {
+// (shift, shift, shift) a. With shift = 0 a centre sits at the origin, on one of the dummy points
+// CGAL's large-point-set start inserts and removes again (a coincidence it must handle).
+Frame lattice_frame(int n, const std::vector<std::array<double, 3>>& basis, double edge, double r, double shift = 0.25) {
     Frame f = empty_frame(edge, r);
     const double a = edge / n;
     for (int k = 0; k < n; ++k)
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i)
-                for (const auto& b : basis) add(f, (i + b[0] + 0.25) * a, (j + b[1] + 0.25) * a, (k + b[2] + 0.25) * a, r);
+                for (const auto& b : basis) add(f, (i + b[0] + shift) * a, (j + b[1] + shift) * a, (k + b[2] + shift) * a, r);
     return f;
 }
 const std::vector<std::array<double, 3>> sc_basis{{0, 0, 0}};
@@ -191,10 +193,12 @@ TEST(VoronoiCells, SimpleCubicBccFccCellsAreEqual) {
         const char* name;
         int n;
         const std::vector<std::array<double, 3>>* basis;
+        double shift = 0.25;
     };
-    for (const Case& c : {Case{"sc", 6, &sc_basis}, Case{"bcc", 5, &bcc_basis}, Case{"fcc", 4, &fcc_basis},
+    for (const Case& c : {Case{"sc", 8, &sc_basis}, Case{"bcc", 6, &bcc_basis}, Case{"fcc", 5, &fcc_basis},
+                          Case{"fcc through the origin", 5, &fcc_basis, 0.0},
                           Case{"sc small (27-sheeted)", 2, &sc_basis}}) {
-        const Frame f = lattice_frame(c.n, *c.basis, edge, 1e-4);
+        const Frame f = lattice_frame(c.n, *c.basis, edge, 1e-4, c.shift);
         const double expected = std::pow(edge, 3) / static_cast<double>(f.size());
         for (Tessellation t : {Tessellation::voronoi, Tessellation::radical}) {
             const auto v = cell_volumes(f, t);
@@ -208,17 +212,17 @@ TEST(VoronoiCells, RadicalCellsOfATwoRadiusLatticeMatchTheAnalyticPlanes) {
     // (distance d = a/2) lies at x = (d^2 + r_A^2 - r_B^2) / (2 d) from A, so A's cell is the box
     // a^2 (a/2 + 2 (r_A^2 - r_B^2) / a) and B's a^2 (a/2 - 2 (r_A^2 - r_B^2) / a). The planes to the
     // diagonal neighbours pass exactly through the box corners (a degenerate power diagram).
-    const double edge = 0.012;
-    const int n = 6;
+    const double edge = 0.016;
+    const int n = 8;
     const double a = edge / n, ra = 0.3 * a, rb = 0.2 * a;
     Frame f = empty_frame(edge, ra);
     std::vector<char> is_a;
     for (int k = 0; k < n; ++k)
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i) {
-                add(f, (i + 0.1) * a, (j + 0.25) * a, (k + 0.25) * a, ra);
+                add(f, i * a, j * a, k * a, ra);  // one A at the origin, on a CGAL dummy point
                 is_a.push_back(1);
-                add(f, (i + 0.6) * a, (j + 0.25) * a, (k + 0.25) * a, rb);
+                add(f, (i + 0.5) * a, j * a, k * a, rb);
                 is_a.push_back(0);
             }
     const double delta = 2.0 * (ra * ra - rb * rb) / a;
@@ -227,6 +231,43 @@ TEST(VoronoiCells, RadicalCellsOfATwoRadiusLatticeMatchTheAnalyticPlanes) {
     for (std::size_t i = 0; i < v.size(); ++i) EXPECT_NEAR(v[i] / (is_a[i] ? va : vb), 1.0, 1e-9) << i;
     // The Voronoi tessellation ignores the radii: every cell is a^3 / 2.
     for (double x : cell_volumes(f, Tessellation::voronoi)) EXPECT_NEAR(x / (a * a * a / 2), 1.0, 1e-9);
+}
+
+TEST(VoronoiCells, CellsMatchAMonteCarloNearestSiteCount) {
+    // Definition check, independent of the triangulation: a uniform random point of the box belongs
+    // to the cell of the site with the smallest (minimum-image) distance |x - c_i|^2 (Voronoi) or power
+    // |x - c_i|^2 - r_i^2 (radical). The count of M points in cell i is binomial with p = V_i / L^3,
+    // so V_i = L^3 count_i / M within sqrt(p (1 - p) / M) L^3. Radii are comparable to the spacing, so
+    // the two tessellations differ by many of those errors and the test tells them apart.
+    const double edge = 1.0;
+    const Frame f = poisson_frame(150, edge, 0.03, 0.1, 25);
+    const auto vor = cell_volumes(f, Tessellation::voronoi), rad = cell_volumes(f, Tessellation::radical);
+    const PeriodicBox box(edge);
+    const std::size_t m = 200000;
+    std::vector<double> count_vor(f.size(), 0.0), count_rad(f.size(), 0.0);
+    Random rng(26);
+    for (std::size_t s = 0; s < m; ++s) {
+        const double x = rng.uniform(0, edge), y = rng.uniform(0, edge), z = rng.uniform(0, edge);
+        double best_d = 1e300, best_p = 1e300;
+        std::size_t iv = 0, ir = 0;
+        for (std::size_t i = 0; i < f.size(); ++i) {
+            const double dx = box.image(x - f.x[i]), dy = box.image(y - f.y[i]), dz = box.image(z - f.z[i]);
+            const double d2 = dx * dx + dy * dy + dz * dz, p = d2 - f.radius[i] * f.radius[i];
+            if (d2 < best_d) best_d = d2, iv = i;
+            if (p < best_p) best_p = p, ir = i;
+        }
+        count_vor[iv] += 1.0;
+        count_rad[ir] += 1.0;
+    }
+    double largest_difference = 0.0;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+        const double pv = vor[i] / std::pow(edge, 3), pr = rad[i] / std::pow(edge, 3);
+        const double sv = std::sqrt(pv * (1 - pv) / m), sr = std::sqrt(std::max(pr * (1 - pr), 1.0 / m) / m);
+        EXPECT_NEAR(count_vor[i] / m, pv, 5 * sv) << "voronoi cell " << i;
+        EXPECT_NEAR(count_rad[i] / m, pr, 5 * sr) << "radical cell " << i;
+        largest_difference = std::max(largest_difference, std::abs(pv - pr) / sv);
+    }
+    EXPECT_GT(largest_difference, 20.0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -326,7 +367,11 @@ TEST(KGamma, ReportedErrorsMatchTheSpreadOverSeeds) {
     auto mean = [](const std::vector<double>& v) { return sum(v) / static_cast<double>(v.size()); };
     EXPECT_NEAR(sd(mom) / mean(mom_err), 1.0, 0.45);
     EXPECT_NEAR(sd(mle) / mean(mle_err), 1.0, 0.45);
-    EXPECT_NEAR(sd(fit) / mean(fit_err), 1.0, 0.6);
+    // The histogram fit's error (unweighted residuals, bins set by the sample's own 99.9th
+    // percentile) understates its spread: 1.34 - 1.40 over 300 seeds for k = 5, 8, 12. The bounds
+    // pin that factor, so a change in the fit or its error shows up here.
+    EXPECT_GT(sd(fit) / mean(fit_err), 0.9);
+    EXPECT_LT(sd(fit) / mean(fit_err), 2.1);
     // The MLE is the efficient estimator: never noisier than the moments (asymptotic variances
     // k / (k psi'(k) - 1) < 2 k (k + 1)).
     EXPECT_LT(mean(mle_err), mean(mom_err));

@@ -10,12 +10,3 @@ target_link_libraries(packlab_voronoi_core PUBLIC packlab::core packlab_metrics_
 
 packlab_add_plugin(voronoi voronoi.cpp)
 target_link_libraries(voronoi PRIVATE packlab_metrics_common packlab_voronoi_core)
-
-# tests/CMakeLists.txt creates test_voronoi after this folder is read; link it to the library once
-# the top-level folder is done.
-function(packlab_voronoi_link_test)
-  if(TARGET test_voronoi)
-    target_link_libraries(test_voronoi PRIVATE packlab_voronoi_core)
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL packlab_voronoi_link_test)

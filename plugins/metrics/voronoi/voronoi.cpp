@@ -116,7 +116,8 @@ Result Voronoi::compute(const Frame& frame) const {
     const std::string tess = to_string(cells.used);
     r.scalars.push_back({"k", fit.k, fit.error, "1",
                          fmt::format("k-gamma shape from the least-squares fit of f(nu; k) to the histogram density "
-                                     "({} bins on [0, {:.4g}]); error: the fit's standard error (unweighted residuals)",
+                                     "({} bins on [0, {:.4g}]); error: the fit's standard error (unweighted residuals), which "
+                                     "understates the sample-to-sample spread about 1.4x (see README)",
                                      m_bins, hist.nu_max)});
     r.scalars.push_back({"r2", fit.r2, 0.0, "1", "R^2 of the k-gamma fit to the histogram density; error not estimated"});
     r.scalars.push_back({"k_moments", moments.value, moments.error, "1",

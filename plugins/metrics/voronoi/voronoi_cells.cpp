@@ -13,6 +13,7 @@
 #include <CGAL/Regular_triangulation_vertex_base_3.h>
 #include <CGAL/Triangulation_cell_base_3.h>
 #include <CGAL/Triangulation_data_structure_3.h>
+#include <CGAL/Triangulation_vertex_base_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <algorithm>
@@ -36,7 +37,8 @@ constexpr std::size_t no_index = std::numeric_limits<std::size_t>::max();
 
 using DelaunayTraits = CGAL::Periodic_3_Delaunay_triangulation_traits_3<Kernel>;
 using DelaunayVb = CGAL::Triangulation_vertex_base_with_info_3<
-    std::size_t, DelaunayTraits, CGAL::Periodic_3_triangulation_ds_vertex_base_3<>>;
+    std::size_t, DelaunayTraits,
+    CGAL::Triangulation_vertex_base_3<DelaunayTraits, CGAL::Periodic_3_triangulation_ds_vertex_base_3<>>>;
 using DelaunayCb = CGAL::Triangulation_cell_base_3<DelaunayTraits, CGAL::Periodic_3_triangulation_ds_cell_base_3<>>;
 using DelaunayTds = CGAL::Triangulation_data_structure_3<DelaunayVb, DelaunayCb>;
 using Delaunay = CGAL::Periodic_3_Delaunay_triangulation_3<DelaunayTraits, DelaunayTds>;
@@ -108,6 +110,14 @@ std::array<Flag, 24> make_flags() {
     return flags;
 }
 
+// Volumes are summed in fixed point: every share is rounded to a multiple of 2^-90 L^3 and added
+// as a 128-bit integer. Integer addition is associative, so the totals do not depend on the order
+// in which CGAL stores its cells (which follows memory addresses); the rounding, 1e-27 L^3, is far
+// below that of the shares themselves. A share is refused beyond 2^20 L^3 (only a broken
+// tetrahedron gives one), so sums of 2^16 of them stay within the 127 bits.
+__extension__ typedef __int128 Fixed;
+constexpr double fixed_scale = 0x1.0p90;
+
 // Adds one tetrahedron's share to the cells of its four vertices. The power (or Voronoi) cell of
 // v is the union, over the tetrahedra T around v, the edges e = {v, w} and faces f = {v, w, x} of T,
 // of the simplices (p_v, q_e, q_f, q_T): the cell is the pyramid from the site over its facets,
@@ -115,10 +125,10 @@ std::array<Flag, 24> make_flags() {
 // at q_f into its halves towards the two tetrahedra sharing f. q_e lies on the facet's plane and
 // q_f on the edge's line, so the decomposition holds with signed volumes even when a centre lies
 // outside its simplex (obtuse tetrahedra, a site outside its own power cell); the sign is the
-// orientation of (p_v, p_w, p_x, p_y), i.e. the flag's parity, CGAL's cells being positively
-// oriented. Cospherical points (lattices) only give pieces of zero volume.
+// orientation of (p_v, p_w, p_x, p_y): the flag's parity times `orientation` (+1 for CGAL's own,
+// positively oriented vertex order). Cospherical points (lattices) only give pieces of zero volume.
 void add_tetrahedron(const std::array<V3, 4>& p, const std::array<double, 4>& w, const std::array<std::size_t, 4>& idx,
-                     std::vector<double>& volume) {
+                     double orientation, double unit_volume, std::vector<Fixed>& volume) {
     static const std::array<Flag, 24> flags = make_flags();
     const V3 qt = tetrahedron_orthocentre(p[0], w[0], p[1], w[1], p[2], w[2], p[3], w[3]);
     std::array<V3, 4> qf;  // qf[y]: the face opposite vertex y
@@ -134,7 +144,12 @@ void add_tetrahedron(const std::array<V3, 4>& p, const std::array<double, 4>& w,
         const V3& pv = p[f.v];
         share[f.v] += f.parity * triple(qe[f.v][f.w] - pv, qf[f.y] - pv, qt - pv);
     }
-    for (int i = 0; i < 4; ++i) volume[idx[i]] += share[i] / 6.0;
+    for (int i = 0; i < 4; ++i) {
+        const double scaled = orientation * share[i] / (6.0 * unit_volume) * fixed_scale;
+        if (!(std::abs(scaled) < 0x1.0p110))
+            throw NumericalError("voronoi: a degenerate tetrahedron gave a non-finite or huge cell share");
+        volume[idx[i]] += static_cast<Fixed>(scaled);
+    }
 }
 
 // Particle indices sorted by centre, for mapping CGAL's vertices back to particles and for
@@ -176,15 +191,21 @@ struct CentreIndex {
 // Builds the triangulation's cells' shares for any periodic triangulation type T; `weights` are
 // the weights given to CGAL (all zero for Voronoi).
 template <class T, class MakePoint>
-CellVolumes accumulate(T& tr, const Frame& frame, const std::vector<double>& weights, MakePoint make_point) {
+CellVolumes accumulate(T& tr, const Frame& frame, const std::vector<double>& weights, MakePoint make_point,
+                       std::size_t large_from) {
     const std::size_t n = frame.size();
     const double L = frame.box_edge;
+    const CentreIndex index(frame);  // refuses coincident centres before CGAL sees them
     std::vector<typename T::Point> points;
     points.reserve(n);
     for (std::size_t i = 0; i < n; ++i) points.push_back(make_point(i));
-    tr.insert(points.begin(), points.end());
+    // CGAL's "large point set" start (36 dummy points, removed afterwards) skips building the first
+    // points in the 27-sheeted covering: 5 - 40x faster for lattices and thousands of points. For a
+    // few hundred points, whose triangulation often stays 27-sheeted anyway (the regular one needs
+    // every orthosphere radius below L/8 to leave it), removing the dummies costs seconds, so
+    // `large_from` is where the start pays (measured on this project's 2-core machine).
+    tr.insert(points.begin(), points.end(), n >= large_from);
 
-    const CentreIndex index(frame);
     std::vector<char> has_vertex(n, 0);
     for (auto v = tr.vertices_begin(); v != tr.vertices_end(); ++v) {
         if (tr.get_original_vertex(v) != typename T::Vertex_handle(v)) continue;  // a 27-sheeted copy
@@ -198,27 +219,50 @@ CellVolumes accumulate(T& tr, const Frame& frame, const std::vector<double>& wei
     }
 
     CellVolumes out;
-    out.volume.assign(n, 0.0);
     out.one_sheeted = tr.is_1_cover();
+    std::vector<Fixed> fixed(n, 0);
+    const double unit_volume = L * L * L;
     for (auto c = tr.cells_begin(); c != tr.cells_end(); ++c) {
+        struct Corner {
+            std::size_t idx;
+            typename T::Offset off;
+        };
+        std::array<Corner, 4> corner;
+        for (int k = 0; k < 4; ++k)
+            corner[k] = {tr.get_original_vertex(c->vertex(k))->info(),
+                         tr.periodic_point(c, k).second};  // the image of the original point this cell uses
+        // A canonical vertex order (by particle, then image), so each tetrahedron's share is computed
+        // the same way whichever vertex CGAL stores first; an odd reordering flips the orientation.
+        const auto before = [](const Corner& a, const Corner& b) {
+            if (a.idx != b.idx) return a.idx < b.idx;
+            if (a.off.x() != b.off.x()) return a.off.x() < b.off.x();
+            if (a.off.y() != b.off.y()) return a.off.y() < b.off.y();
+            return a.off.z() < b.off.z();
+        };
+        double orientation = 1.0;
+        for (int i = 1; i < 4; ++i)
+            for (int j = i; j > 0 && before(corner[j], corner[j - 1]); --j) {
+                std::swap(corner[j], corner[j - 1]);
+                orientation = -orientation;
+            }
         std::array<V3, 4> p;
         std::array<double, 4> w;
         std::array<std::size_t, 4> idx;
-        std::array<typename T::Offset, 4> off;
+        // The tetrahedron in its own frame (origin at its first vertex): differences of wrapped
+        // centres plus whole box edges, so no coordinate is larger than a few cell sizes.
+        const Corner& o = corner[0];
         for (int k = 0; k < 4; ++k) {
-            idx[k] = tr.get_original_vertex(c->vertex(k))->info();
-            off[k] = tr.periodic_point(c, k).second;  // the image of the original point this cell uses
-            w[k] = weights[idx[k]];
+            const Corner& q = corner[k];
+            idx[k] = q.idx;
+            w[k] = weights[q.idx];
+            p[k] = {frame.x[q.idx] - frame.x[o.idx] + (q.off.x() - o.off.x()) * L,
+                    frame.y[q.idx] - frame.y[o.idx] + (q.off.y() - o.off.y()) * L,
+                    frame.z[q.idx] - frame.z[o.idx] + (q.off.z() - o.off.z()) * L};
         }
-        // The tetrahedron in its own frame (origin at vertex 0): differences of wrapped centres plus
-        // whole box edges, so no coordinate is larger than a few cell sizes.
-        for (int k = 0; k < 4; ++k) {
-            p[k] = {frame.x[idx[k]] - frame.x[idx[0]] + (off[k].x() - off[0].x()) * L,
-                    frame.y[idx[k]] - frame.y[idx[0]] + (off[k].y() - off[0].y()) * L,
-                    frame.z[idx[k]] - frame.z[idx[0]] + (off[k].z() - off[0].z()) * L};
-        }
-        add_tetrahedron(p, w, idx, out.volume);
+        add_tetrahedron(p, w, idx, orientation, unit_volume, fixed);
     }
+    out.volume.resize(n);
+    for (std::size_t i = 0; i < n; ++i) out.volume[i] = static_cast<double>(fixed[i]) / fixed_scale * unit_volume;
     if (!out.one_sheeted) {
         // The 27-sheeted covering triangulates the 3L torus: each particle has 27 copies, each with
         // the same cell, and all their shares were added to the original.
@@ -274,7 +318,8 @@ CellVolumes tessellate(const Frame& frame, Tessellation requested) {
     CellVolumes out;
     if (used == Tessellation::voronoi) {
         Delaunay tr(domain);
-        out = accumulate(tr, frame, weights, [&](std::size_t i) { return Delaunay::Point(frame.x[i], frame.y[i], frame.z[i]); });
+        out = accumulate(
+            tr, frame, weights, [&](std::size_t i) { return Delaunay::Point(frame.x[i], frame.y[i], frame.z[i]); }, 100);
     } else {
         // Power distance |x - c_i|^2 - r_i^2; subtracting r_min^2 from every weight moves no
         // radical plane and keeps the weights within CGAL's bound 0 <= w < L^2/64.
@@ -292,7 +337,7 @@ CellVolumes tessellate(const Frame& frame, Tessellation requested) {
         Regular tr(domain);
         out = accumulate(tr, frame, weights, [&](std::size_t i) {
             return Regular::Weighted_point(Regular::Bare_point(frame.x[i], frame.y[i], frame.z[i]), weights[i]);
-        });
+        }, 300);
     }
     out.used = used;
     for (double v : out.volume)
