@@ -17,6 +17,7 @@ while [[ $# -gt 0 ]]; do
     esac
 done
 packlab="$build/headless/packlab"
+mkdir -p "$out"
 [[ -x "$packlab" ]] || { echo "doh_trend.sh: build first (no $packlab)" >&2; exit 2; }
 
 # value METRIC SCALAR FILE: the "value" of one scalar in results.json.

@@ -1097,4 +1097,14 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     if (ec) fail(fmt::format("cannot rename {} into place ({})", tmp, ec.message()));
 }
 
+std::string packing_extension(PackingFormat format) {
+    switch (format) {
+        case PackingFormat::native: return ".packing";
+        case PackingFormat::lammps_data: return ".data";
+        case PackingFormat::extended_xyz: return ".xyz";
+        case PackingFormat::xyzr_columns: return ".xyzr";
+    }
+    return ".packing";
+}
+
 }  // namespace packlab

@@ -170,8 +170,7 @@ Packing run_plain_job(const Scene& scene, const std::string& out_dir, const Prog
     const Packing packing = to_packing(engine, scene);
     for (const auto& f : scene.output_formats) {
         const PackingFormat format = packing_format_from_name(f);
-        const char* ext = format == PackingFormat::native ? ".packing" : format == PackingFormat::lammps_data ? ".data"
-                          : format == PackingFormat::extended_xyz ? ".xyz" : ".xyzr";
+        const std::string ext = packing_extension(format);
         const std::string file = (fs::path(out_dir) / (scene.output_name + ext)).string();
         write_packing(file, packing, format);
         run_log += "wrote " + file + "\n";

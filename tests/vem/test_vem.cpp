@@ -169,56 +169,38 @@ TEST(Vem, RefinementBisectsTheLastCycleTowardsTheTarget) {
     }
 }
 
+// Loads and runs `text` as a scene, expecting a UserError containing `needle` and no output.
+void expect_refused(const fs::path& dir, const std::string& text, const std::string& needle) {
+    std::ofstream(dir / "scene.toml") << text;
+    try {
+        const Scene scene = load_scene((dir / "scene.toml").string(), {}, &registry());
+        auto protocol = registry().make_protocol(scene.protocol_name);
+        std::ostringstream log;
+        ProtocolContext ctx;
+        ctx.scene = &scene;
+        ctx.params = &scene.protocol;
+        ctx.out_dir = (dir / "out").string();
+        ctx.log = &log;
+        protocol->run(ctx);
+        ADD_FAILURE() << "accepted, expected an error about " << needle;
+    } catch (const UserError& e) {
+        EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "out")) << needle;
+}
+
 TEST(Vem, BadParametersAreClearErrorsAndUnreachableTargetsAWarning) {
     const fs::path dir = temp_dir("bad");
-    auto rejected = [&](const std::string& extra, const std::string& needle) {
-        std::ofstream(dir / "scene.toml") << small_scene(extra);
-        try {
-            const Scene scene = load_scene((dir / "scene.toml").string(), {}, &registry());
-            auto protocol = registry().make_protocol(scene.protocol_name);
-            std::ostringstream log;
-            ProtocolContext ctx;
-            ctx.scene = &scene;
-            ctx.params = &scene.protocol;
-            ctx.out_dir = (dir / "out").string();
-            ctx.log = &log;
-            protocol->run(ctx);
-            ADD_FAILURE() << "accepted: " << extra;
-        } catch (const UserError& e) {
-            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-        }
-        EXPECT_FALSE(fs::exists(dir / "out")) << extra;
-    };
-    // Duplicate keys are TOML errors, so each case overrides through a fresh key.
-    std::ofstream(dir / "scene.toml") << "";
-    rejected("radius_structural = -1e-7\n", "radius_structural");
-    rejected("initial_void_radius = 0.0\n", "initial_void_radius");
-    rejected("colour = 3\n", "unknown key 'colour'");
-    // Phi_S >= 0.74 and N_V = 0 need the keys replaced: build those scenes by hand.
+    expect_refused(dir, small_scene("radius_structural = -1e-7\n"), "radius_structural");
+    expect_refused(dir, small_scene("initial_void_radius = 0.0\n"), "initial_void_radius");
+    expect_refused(dir, small_scene("colour = 3\n"), "unknown key 'colour'");
+    // Phi_S >= 0.74 and N_V = 0 replace keys of the base scene (a repeated key is a TOML error).
     auto replace = [](std::string s, const std::string& from, const std::string& to) {
         s.replace(s.find(from), from.size(), to);
         return s;
     };
-    for (const auto& [text, needle] : std::vector<std::pair<std::string, std::string>>{
-             {replace(small_scene(), "volume_fraction = 0.4", "volume_fraction = 0.75"), "volume_fraction"},
-             {replace(small_scene(), "n_void = 150", "n_void = 0"), "n_void = 0"}}) {
-        std::ofstream(dir / "scene.toml") << text;
-        try {
-            const Scene scene = load_scene((dir / "scene.toml").string(), {}, &registry());
-            auto protocol = registry().make_protocol(scene.protocol_name);
-            std::ostringstream log;
-            ProtocolContext ctx;
-            ctx.scene = &scene;
-            ctx.params = &scene.protocol;
-            ctx.out_dir = (dir / "out").string();
-            ctx.log = &log;
-            protocol->run(ctx);
-            ADD_FAILURE() << "accepted " << needle;
-        } catch (const UserError& e) {
-            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-        }
-        EXPECT_FALSE(fs::exists(dir / "out"));
-    }
+    expect_refused(dir, replace(small_scene(), "volume_fraction = 0.4", "volume_fraction = 0.75"), "volume_fraction");
+    expect_refused(dir, replace(small_scene(), "n_void = 150", "n_void = 0"), "n_void = 0");
     // A target the structure cannot reach in the cycles allowed: a warning in run.json, no hang.
     const Outcome o = run_scene(temp_dir("unreachable"), small_scene("target_cn = 11.5\nmax_cycles = 3\n"));
     EXPECT_NE(o.run_json.find("\"target_reached\": false"), std::string::npos);

@@ -28,6 +28,8 @@ enum class PackingFormat { native, lammps_data, extended_xyz, xyzr_columns };
 // *.xyzr/*.txt -> plain columns, anything else (*.packing) -> native. Throws UserError if unknown.
 PackingFormat packing_format_from_path(const std::string& path);
 std::string to_string(PackingFormat format);
+std::string packing_extension(PackingFormat format);  // ".packing", ".data", ".xyz", ".xyzr"
+
 PackingFormat packing_format_from_name(const std::string& name);  // "native", "lammps", "xyz", "xyzr"
 
 // Readers throw UserError naming the file and line for anything corrupt or truncated.

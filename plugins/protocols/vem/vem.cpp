@@ -373,8 +373,7 @@ void Vem::run(ProtocolContext& ctx) {
     std::vector<std::string> written;
     for (const auto& f : scene.output_formats) {
         const PackingFormat format = packing_format_from_name(f);
-        const char* ext = format == PackingFormat::native ? ".packing" : format == PackingFormat::lammps_data ? ".data"
-                          : format == PackingFormat::extended_xyz ? ".xyz" : ".xyzr";
+        const std::string ext = packing_extension(format);
         const std::string file = (fs::path(ctx.out_dir) / (scene.output_name + ext)).string();
         write_packing(file, packing, format);
         written.push_back(file);
