@@ -36,6 +36,6 @@ for nv in 2000 1000 500 250 125; do
     r="$dir/results.json"
     printf '%-8s %-10.4f %-10.5f %-10.3f %-10s %-8.3f %-10.4f\n' "$nv" "$(value pore_size a "$r")" \
         "$(awk -v key='"a":' '$1 == key { sub(/.*"error": /, ""); sub(/,.*/, ""); print; exit }' "$r")" \
-        "$(value density_fluctuation I_df "$r")" "$(value voronoi k "$r" || true)" \
+        "$(value density_fluctuation I_df "$r")" "$(printf "%.3f" "$(value voronoi k "$r")" 2>/dev/null || echo n/a)" \
         "$(value coordination cn "$r")" "$(value coordination max_overlap "$r")"
 done
