@@ -83,8 +83,14 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
                                     std::to_string(2.0 * cutoff_max) + ", reduced units)");
     const CellGrid grid(state, box, cutoff_max);
     const std::int32_t ncell = grid.n * grid.n * grid.n;
-    std::vector<std::vector<std::int32_t>> around(static_cast<std::size_t>(ncell));
-    for (std::int32_t c = 0; c < ncell; ++c) around[c] = grid.around(c);
+    // The cells around each cell in one flat table (27 per cell, fewer when n < 3).
+    std::vector<std::int32_t> around_start(static_cast<std::size_t>(ncell) + 1, 0), around_cells;
+    around_cells.reserve(static_cast<std::size_t>(ncell) * 27);
+    for (std::int32_t c = 0; c < ncell; ++c) {
+        const auto cells = grid.around(c);
+        around_cells.insert(around_cells.end(), cells.begin(), cells.end());
+        around_start[c + 1] = static_cast<std::int32_t>(around_cells.size());
+    }
 
     const double* x = state.x.data();
     const double* y = state.y.data();
@@ -96,7 +102,9 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
     // Calls visit(j) for every listed neighbour j of i.
     auto for_each_neighbor = [&](std::int32_t i, auto&& visit) {
         const int si = sp[i];
-        for (std::int32_t c : around[grid.cell_of[i]]) {
+        const std::int32_t home = grid.cell_of[i];
+        for (std::int32_t a = around_start[home]; a < around_start[home + 1]; ++a) {
+            const std::int32_t c = around_cells[a];
             for (std::int32_t k = grid.start[c]; k < grid.start[c + 1]; ++k) {
                 const std::int32_t j = grid.particles[k];
                 if (j == i || !pairs.has(si, sp[j])) continue;
@@ -121,10 +129,13 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
     list.neighbors.resize(static_cast<std::size_t>(list.offsets[N]));
 #pragma omp parallel for schedule(static)
     for (std::int64_t i = 0; i < n_signed; ++i) {
+        // Sort by the neighbours' stable ids, carried with them (no indirect loads in the sort).
+        thread_local std::vector<std::pair<std::int64_t, std::int32_t>> found;
+        found.clear();
+        for_each_neighbor(static_cast<std::int32_t>(i), [&](std::int32_t j) { found.emplace_back(id[j], j); });
+        std::sort(found.begin(), found.end());
         std::int32_t* out = list.neighbors.data() + list.offsets[i];
-        std::int32_t* begin = out;
-        for_each_neighbor(static_cast<std::int32_t>(i), [&](std::int32_t j) { *out++ = j; });
-        std::sort(begin, out, [&](std::int32_t a, std::int32_t b) { return id[a] < id[b]; });
+        for (const auto& f : found) *out++ = f.second;
     }
 }
 
