@@ -40,6 +40,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 include(cmake/packlabPlugin.cmake)
 
 add_subdirectory(core)
+add_subdirectory(core/render)
 add_subdirectory(headless)
 add_subdirectory(plugins)
 add_subdirectory(gui)

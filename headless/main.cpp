@@ -1,4 +1,5 @@
-// packlab: the headless command line: run scenes (plain jobs or plugin protocols), list the loaded
+// packlab: the headless command line: run scenes (plain jobs or plugin protocols) and write their
+// report, analyze packings, render slices and charts (OSMesa, no display), list the loaded
 // components, describe their parameters.
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -24,6 +25,10 @@
 #include "packlab/registry.hpp"
 #include "packlab/scene.hpp"
 #include "packlab/simulation.hpp"
+#ifdef PACKLAB_HAVE_RENDER
+#include "render_command.hpp"
+#include "report.hpp"
+#endif
 
 namespace fs = std::filesystem;
 
@@ -122,13 +127,49 @@ void print_results(const std::vector<packlab::Result>& results) {
 }
 
 // The scene's [[metric]]s on the packing a run made, into DIR/results.json and CSVs.
-void run_scene_metrics(const packlab::Scene& scene, const packlab::Registry& registry, const packlab::Packing& packing,
-                       const std::string& out_dir) {
-    if (scene.metrics.empty()) return;
-    const auto results = packlab::run_metrics(registry, packing, scene.metrics);
+std::vector<packlab::Result> run_scene_metrics(const packlab::Scene& scene, const packlab::Registry& registry,
+                                               const packlab::Packing& packing, const std::string& out_dir) {
+    if (scene.metrics.empty()) return {};
+    auto results = packlab::run_metrics(registry, packing, scene.metrics);
     packlab::write_results(out_dir, results);
     print_results(results);
     std::cout << "metrics written to " << (fs::path(out_dir) / "results.json").string() << "\n";
+    return results;
+}
+
+// The last step of a run: the report (slice.png, a chart per metric, index.html) in DIR. The data
+// outputs are complete by now; a report that cannot be drawn is an error (exit 3) that says so.
+int finish_run(const packlab::Scene& scene, const packlab::Registry& registry, const packlab::Packing& packing,
+               std::vector<packlab::Result> results, const std::string& out_dir) {
+#ifdef PACKLAB_HAVE_RENDER
+    packlab::headless::ReportInput report;
+    for (const auto& p : registry.plugins()) report.plugins.push_back(p.id + " " + p.version);
+    report.out_dir = out_dir;
+    report.scene_path = scene.path;
+    report.scene_name = scene.name;
+    report.seed = scene.seed;
+    report.packing = &packing;
+    report.results = std::move(results);
+    std::cout.flush();
+    try {
+        packlab::headless::write_run_report(report, std::cout);
+    } catch (const std::exception& e) {
+        std::cout.flush();
+        std::cerr << fmt::format("packlab: error: the run report could not be written: {}\n"
+                                 "packlab: the run's data outputs in {} are complete; only the report is missing or "
+                                 "incomplete (exit {})\n",
+                                 e.what(), out_dir, packlab::exit_numerical_error);
+        return packlab::exit_numerical_error;
+    }
+    std::cout << "report: " << (fs::path(out_dir) / "index.html").string() << "\n";
+#else
+    (void)scene;
+    (void)registry;
+    (void)packing;
+    (void)results;
+    (void)out_dir;
+#endif
+    return 0;
 }
 
 int run_protocol(const packlab::Scene& scene, const packlab::Registry& registry, const RunArgs& args,
@@ -189,8 +230,8 @@ int run_protocol(const packlab::Scene& scene, const packlab::Registry& registry,
         std::cerr << fmt::format("packlab: stopped before the end; continue with: packlab run --resume {}\n", out_dir);
         return 128 + SIGINT;
     }
-    run_scene_metrics(scene, registry, ctx.result, out_dir);
-    return 0;
+    auto results = run_scene_metrics(scene, registry, ctx.result, out_dir);
+    return finish_run(scene, registry, ctx.result, std::move(results), out_dir);
 }
 
 int run_command(const RunArgs& args, const std::vector<std::string>& plugin_files) {
@@ -241,8 +282,8 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
             throw packlab::UserError(fmt::format("--resume: scene {} runs no [protocol]; only protocol runs can be "
                                                  "resumed", a.scene_path));
         const packlab::Packing packing = packlab::run_plain_job(scene, a.out_dir, make_progress(), std::cout);
-        run_scene_metrics(scene, registry, packing, a.out_dir);
-        return 0;
+        auto results = run_scene_metrics(scene, registry, packing, a.out_dir);
+        return finish_run(scene, registry, packing, std::move(results), a.out_dir);
     }
     return run_protocol(scene, registry, a, a.out_dir, resuming);
 }
@@ -338,7 +379,8 @@ int describe_command(const std::string& kind_name, const std::string& name,
 }  // namespace
 
 int main(int argc, char** argv) {
-    ensure_passive_wait(argv);
+    // `render` runs no OpenMP loop: spare it the re-exec (and a second load of VTK, ~0.3 s).
+    if (!(argc > 1 && std::string(argv[1]) == "render")) ensure_passive_wait(argv);
     CLI::App app{"packlab: porous random sphere packings by void expansion, and their degree of heterogeneity"};
     app.require_subcommand(1);
     std::vector<std::string> plugin_files;
@@ -375,6 +417,11 @@ int main(int argc, char** argv) {
     describe->add_option("kind", describe_kind, "protocol, metric or scene")->required();
     describe->add_option("name", describe_name, "the component's name, or the scene section (e.g. damping)")->required();
 
+#ifdef PACKLAB_HAVE_RENDER
+    packlab::headless::RenderArgs render_args;
+    CLI::App* render = packlab::headless::add_render_command(app, render_args);
+#endif
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -386,6 +433,9 @@ int main(int argc, char** argv) {
         if (*list) return list_command(plugin_files);
         if (*analyze) return analyze_command(analyze_packing, analyze_metrics, analyze_box, analyze_out, plugin_files);
         if (*describe) return describe_command(describe_kind, describe_name, plugin_files);
+#ifdef PACKLAB_HAVE_RENDER
+        if (*render) return packlab::headless::render_command(*render, render_args);
+#endif
     } catch (const packlab::UserError& e) {
         std::cerr << "packlab: error: " << e.what() << "\n";
         return packlab::exit_user_error;

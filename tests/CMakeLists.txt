@@ -62,3 +62,31 @@ packlab_add_test(test_vem_cli vem)
 add_dependencies(test_vem_cli packlab vem)
 packlab_add_test(test_analyze_cli cli)
 add_dependencies(test_analyze_cli packlab pore_size density_fluctuation voronoi coordination)
+
+# Headless rendering (label render): the OSMesa backend of headless/ and the `packlab render` CLI.
+# These tests run with DISPLAY removed from their environment: nothing may need an X server.
+if(TARGET packlab_headless_backend)
+  find_package(VTK 9.1 REQUIRED COMPONENTS
+    CommonCore CommonDataModel CommonColor FiltersSources FiltersCore IOImage
+    RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
+    RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle)
+  function(packlab_add_headless_test name)
+    add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/render/${name}.cpp ${ARGN})
+    add_dependencies(${name} packlab_glx_shim)
+    target_link_libraries(${name} PRIVATE "-Wl,--no-as-needed" "$<TARGET_FILE:packlab_glx_shim>" ${PACKLAB_OSMESA_LIBRARY}
+      packlab_headless_backend packlab_core GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE
+      PACKLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    vtk_module_autoinit(TARGETS ${name} MODULES ${VTK_LIBRARIES})
+    gtest_discover_tests(${name}
+      PROPERTIES LABELS render ENVIRONMENT "OMP_WAIT_POLICY=passive" ENVIRONMENT_MODIFICATION "DISPLAY=unset:"
+      DISCOVERY_TIMEOUT 60)
+  endfunction()
+  packlab_add_headless_test(test_offscreen)
+  if(TARGET packlab_render)
+    packlab_add_headless_test(test_render_cli)
+    target_link_libraries(test_render_cli PRIVATE packlab_render)
+    add_dependencies(test_render_cli packlab coordination pore_size)
+  endif()
+endif()

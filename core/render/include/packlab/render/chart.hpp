@@ -1,0 +1,61 @@
+// Charts from Result series: points for the data, lines for fits, several runs on one chart.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "packlab/metric.hpp"
+
+class vtkContextView;
+
+namespace packlab::render {
+
+struct Curve {
+    std::string label;       // legend entry ("" = not in the legend)
+    std::vector<double> x, y;
+    bool points = true, line = false;
+    int color = 0;           // palette_color(color); one run's data and fits share a colour
+    bool right_axis = false; // plotted against the right-hand y axis (ChartOptions::y2_label)
+};
+
+struct ChartOptions {
+    std::string title, x_label, y_label, y2_label;
+    bool log_x = false, log_y = false;  // non-positive values are dropped from a log axis
+    bool legend = true;
+};
+
+// Adds a vtkChartXY with one plot per curve (points and/or line), axis titles, legend, white
+// background, to the view's scene. UserError when no curve has a point (after log filtering), or
+// x and y differ in length. Legend entries need glDepthFunc(GL_LEQUAL) in the context (RENDERING.md).
+void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const ChartOptions& options);
+
+// The curves of one series of a result: its data as points (label: `label`, or the metric when
+// empty) and each ResultFit on that series as a line sampled on 200 points over the data's x range
+// (evaluate_fit) with "label: fit a = 1.23 +- 0.04, b = ... (R^2 = 0.998)" as its legend label.
+// Fits whose model evaluate_fit does not know are drawn from ResultFit::curve when it has one
+// value per row, else left out (data only). Known series (x column, y columns):
+//   pore_size/exclusion_probability: r_over_rS, P (erfc fit)
+//   density_fluctuation/fluctuations: spacing_over_dS, sigma_over_E (+ poisson_sigma_over_E line)
+//   voronoi/histogram: nu_center, density (k-gamma fit)
+//   coordination/distribution: z, fraction
+//   vem/history (read_vem_history): cycle, cn (left axis) and max_overlap (right axis)
+// Any other series: first column against each other column not ending in "_error".
+// UserError when the result has no series of that name (the message lists those it has).
+std::vector<Curve> curves_for_series(const Result& result, const std::string& series, const std::string& label = "",
+                                     int color = 0);
+
+// Axis labels, title and log scales for a series (the same table as curves_for_series).
+ChartOptions chart_options_for_series(const Result& result, const std::string& series);
+
+// The fitted model at each x for the known models: erfc ("1 - erf((x - b) / (a sqrt 2))",
+// parameters a, b) and k-gamma ("k^k / Gamma(k) * nu^(k-1) * exp(-k * nu)", parameter k; 0 for
+// x <= 0). Recognised by ResultFit::name ("erfc", "k_gamma") or the model text. Empty for an
+// unknown model or missing parameters.
+std::vector<double> evaluate_fit(const ResultFit& fit, const std::vector<double>& x);
+
+// Result{metric "vem", series "history"} from a VEM history.csv: columns cycle (row number, 0..),
+// then every numeric column of the file (index, void_radius_rS, ..., cn, mean_overlap,
+// max_overlap, ...) and stage_code (0 for the first stage name seen, 1 for the next, ...).
+// UserError naming the file when it is missing, empty or malformed.
+Result read_vem_history(const std::string& history_csv);
+
+}  // namespace packlab::render

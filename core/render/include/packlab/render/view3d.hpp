@@ -1,0 +1,28 @@
+// 3D view of a whole periodic packing: imposter spheres and the box outline.
+#pragma once
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "packlab/metric.hpp"
+
+class vtkRenderer;
+
+namespace packlab::render {
+
+struct View3DOptions {
+    std::string color_by = "species";  // as SliceOptions
+    std::vector<double> values;        // per particle when color_by != "species"
+    std::string colormap = "viridis";
+    bool color_bar = true;
+    double azimuth = 30.0, elevation = 20.0;  // camera angles, degrees, from the +z... view of the box
+    bool parallel = false;                    // parallel projection instead of perspective
+    std::string title;
+};
+
+// Adds the spheres (wrapped centres, radius from the frame), the box outline and an overlay
+// (title, colour bar or species legend); sets background and camera. Returns the number of
+// spheres. UserError for an empty frame or invalid options.
+std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOptions& options = {});
+
+}  // namespace packlab::render

@@ -1,0 +1,346 @@
+// Charts: vtkChartXY from curves; curves from Result series; fit models; the VEM history.
+#include "packlab/render/chart.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <vtkAxis.h>
+#include <vtkChartLegend.h>
+#include <vtkChartXY.h>
+#include <vtkContextScene.h>
+#include <vtkContextView.h>
+#include <vtkDoubleArray.h>
+#include <vtkNew.h>
+#include <vtkPen.h>
+#include <vtkPlot.h>
+#include <vtkPlotPoints.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkTable.h>
+#include <vtkTextProperty.h>
+
+#include "detail.hpp"
+#include "packlab/error.hpp"
+
+namespace packlab::render {
+
+namespace {
+
+struct YSpec {
+    std::string column, name;  // name: legend suffix ("" for the main column)
+    bool points = true, line = false, right = false;
+};
+struct Known {
+    const char* metric;
+    const char* series;
+    std::string x;
+    std::vector<YSpec> ys;
+    ChartOptions options;
+};
+
+const std::vector<Known>& known_series() {
+    static const std::vector<Known> k = {
+        {"pore_size", "exclusion_probability", "r_over_rS", {{"P", "", true, false, false}},
+         {"Pore-size distribution", "r / r_S", "P(r_P > r)", "", false, false, true}},
+        {"density_fluctuation", "fluctuations", "spacing_over_dS",
+         {{"sigma_over_E", "", true, false, false}, {"poisson_sigma_over_E", "Poisson", false, true, false}},
+         {"Density fluctuations", "grid spacing / d_S", "sigma / E", "", true, true, true}},
+        {"voronoi", "histogram", "nu_center", {{"density", "", true, false, false}},
+         {"Voronoi free volume", "nu = V_f / <V_f>", "P(nu)", "", false, false, true}},
+        {"coordination", "distribution", "z", {{"fraction", "", true, true, false}},
+         {"Coordination number", "z", "fraction", "", false, false, true}},
+        {"vem", "history", "cycle",
+         {{"cn", "CN", true, true, false}, {"max_overlap", "max overlap", false, true, true}},
+         {"VEM history", "cycle", "CN", "max overlap / d_S", false, false, true}},
+    };
+    return k;
+}
+
+const ResultSeries& find_series(const Result& r, const std::string& name) {
+    for (const auto& s : r.series)
+        if (s.name == name) return s;
+    std::vector<std::string> names;
+    for (const auto& s : r.series) names.push_back(s.name);
+    throw UserError(fmt::format("{}: no series '{}': the result has {}", r.metric, name,
+                                names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, ", "))));
+}
+
+int column_of(const ResultSeries& s, const std::string& name) {
+    for (std::size_t c = 0; c < s.columns.size(); ++c)
+        if (s.columns[c] == name) return static_cast<int>(c);
+    return -1;
+}
+
+bool ends_with(const std::string& s, const std::string& e) {
+    return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
+}
+
+// The known entry for (metric, series) when every column it names exists.
+const Known* lookup(const Result& r, const ResultSeries& s) {
+    for (const auto& k : known_series()) {
+        if (r.metric != k.metric || s.name != k.series) continue;
+        if (column_of(s, k.x) < 0) return nullptr;
+        for (const auto& y : k.ys)
+            if (column_of(s, y.column) < 0) return nullptr;
+        return &k;
+    }
+    return nullptr;
+}
+
+std::vector<double> column_values(const ResultSeries& s, int c) {
+    std::vector<double> v;
+    v.reserve(s.rows.size());
+    for (const auto& row : s.rows) v.push_back(c >= 0 && static_cast<std::size_t>(c) < row.size() ? row[c] : NAN);
+    return v;
+}
+
+std::string fit_label(const std::string& label, const ResultFit& f) {
+    std::string s = fmt::format("{}: {} fit", label, f.name);
+    for (std::size_t p = 0; p < f.parameter_names.size() && p < f.parameters.size(); ++p) {
+        const double e = p < f.errors.size() ? f.errors[p] : 0.0;
+        s += fmt::format("{} {} = {:.4g}", p ? "," : "", f.parameter_names[p], f.parameters[p]);
+        if (e > 0.0) s += fmt::format(" +- {:.2g}", e);
+    }
+    return s + fmt::format(" (R^2 = {:.4g})", f.r2);
+}
+
+double parameter(const ResultFit& f, const std::string& name, std::size_t position, bool& ok) {
+    for (std::size_t p = 0; p < f.parameter_names.size() && p < f.parameters.size(); ++p)
+        if (f.parameter_names[p] == name) return f.parameters[p];
+    if (position < f.parameters.size()) return f.parameters[position];
+    ok = false;
+    return NAN;
+}
+
+std::pair<int, int> view_pixels(vtkContextView* view) {
+    vtkRenderWindow* w = view->GetRenderWindow();
+    if (!w) return {0, 0};
+    const int* s = w->GetSize();
+    return {s[0], s[1]};
+}
+
+}  // namespace
+
+std::vector<double> evaluate_fit(const ResultFit& fit, const std::vector<double>& x) {
+    const bool erfc = fit.name == "erfc" || fit.model.find("erf(") != std::string::npos;
+    const bool kgamma = fit.name == "k_gamma" || fit.model.find("Gamma(k)") != std::string::npos;
+    std::vector<double> y;
+    bool ok = true;
+    if (erfc) {
+        const double a = parameter(fit, "a", 0, ok), b = parameter(fit, "b", 1, ok);
+        if (!ok) return {};
+        for (double v : x) y.push_back(1.0 - std::erf((v - b) / (a * std::sqrt(2.0))));
+    } else if (kgamma) {
+        const double k = parameter(fit, "k", 0, ok);
+        if (!ok) return {};
+        const double log_norm = k * std::log(k) - std::lgamma(k);
+        for (double v : x) y.push_back(v > 0.0 ? std::exp(log_norm + (k - 1.0) * std::log(v) - k * v) : 0.0);
+    }
+    return y;
+}
+
+std::vector<Curve> curves_for_series(const Result& result, const std::string& series, const std::string& label,
+                                     int color) {
+    const ResultSeries& s = find_series(result, series);
+    const std::string name = label.empty() ? result.metric : label;
+    std::vector<Curve> out;
+    int x_col = 0;
+    std::vector<YSpec> ys;
+    if (const Known* k = lookup(result, s)) {
+        x_col = column_of(s, k->x);
+        ys = k->ys;
+    } else {
+        for (std::size_t c = 1; c < s.columns.size(); ++c)
+            if (!ends_with(s.columns[c], "_error"))
+                ys.push_back({s.columns[c], s.columns.size() > 2 ? s.columns[c] : "", true, false, false});
+    }
+    const std::vector<double> x = column_values(s, x_col);
+    for (const auto& y : ys) {
+        Curve c;
+        c.label = y.name.empty() ? name : fmt::format("{} {}", name, y.name);
+        c.x = x;
+        c.y = column_values(s, column_of(s, y.column));
+        c.points = y.points;
+        c.line = y.line;
+        c.color = color;
+        c.right_axis = y.right;
+        out.push_back(std::move(c));
+    }
+    double lo = INFINITY, hi = -INFINITY;
+    for (double v : x)
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    for (const auto& f : result.fits) {
+        if (f.series != series) continue;
+        Curve c;
+        c.label = fit_label(name, f);
+        c.points = false;
+        c.line = true;
+        c.color = color;
+        if (lo < hi) {
+            const int n = 200;
+            for (int i = 0; i < n; ++i) c.x.push_back(lo + (hi - lo) * i / (n - 1));
+            c.y = evaluate_fit(f, c.x);
+        }
+        if (c.y.empty()) {  // unknown model: the stored curve, else data only
+            if (f.curve.size() != x.size() || x.empty()) continue;
+            c.x = x;
+            c.y = f.curve;
+        }
+        out.push_back(std::move(c));
+    }
+    return out;
+}
+
+ChartOptions chart_options_for_series(const Result& result, const std::string& series) {
+    const ResultSeries& s = find_series(result, series);
+    if (const Known* k = lookup(result, s)) return k->options;
+    ChartOptions o;
+    o.title = fmt::format("{}: {}", result.metric, series);
+    o.x_label = s.columns.empty() ? "" : s.columns[0];
+    int ys = 0;
+    for (std::size_t c = 1; c < s.columns.size(); ++c)
+        if (!ends_with(s.columns[c], "_error")) ++ys, o.y_label = s.columns[c];
+    if (ys != 1) o.y_label.clear();
+    return o;
+}
+
+void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const ChartOptions& o) {
+    if (!view) throw UserError("chart: no view");
+    const auto [pw, ph] = view_pixels(view);
+    (void)pw;
+    const int font = ph > 0 ? std::max(10, static_cast<int>(std::lround(0.028 * ph))) : 14;
+    vtkNew<vtkChartXY> chart;
+    const Rgb bg = background_color(), fg = foreground_color();
+    view->GetRenderer()->SetBackground(bg[0], bg[1], bg[2]);
+    std::size_t drawn = 0;
+    bool right = false;
+    for (std::size_t k = 0; k < curves.size(); ++k) {
+        const Curve& c = curves[k];
+        if (c.x.size() != c.y.size())
+            throw UserError(fmt::format("chart: curve '{}' has {} x values and {} y values", c.label, c.x.size(),
+                                        c.y.size()));
+        vtkNew<vtkDoubleArray> xa, ya;
+        xa->SetName("x");
+        ya->SetName(c.label.empty() ? fmt::format("curve {}", k).c_str() : c.label.c_str());
+        for (std::size_t i = 0; i < c.x.size(); ++i) {
+            const double xv = c.x[i], yv = c.y[i];
+            if (!std::isfinite(xv) || !std::isfinite(yv)) continue;
+            if ((o.log_x && xv <= 0.0) || (o.log_y && !c.right_axis && yv <= 0.0)) continue;
+            xa->InsertNextValue(xv);
+            ya->InsertNextValue(yv);
+        }
+        if (xa->GetNumberOfTuples() == 0) continue;
+        vtkNew<vtkTable> table;
+        table->AddColumn(xa);
+        table->AddColumn(ya);
+        vtkPlot* plot = chart->AddPlot(c.line ? vtkChart::LINE : vtkChart::POINTS);
+        plot->SetInputData(table, 0, 1);
+        const Rgb col = palette_color(c.color);
+        plot->SetColor(col[0], col[1], col[2]);
+        plot->SetWidth(c.line ? 2.0f : 1.0f);
+        if (auto* pp = vtkPlotPoints::SafeDownCast(plot)) {
+            pp->SetMarkerStyle(c.points ? vtkPlotPoints::CIRCLE : vtkPlotPoints::NONE);
+            pp->SetMarkerSize(std::max(5.0f, static_cast<float>(font) * 0.5f));
+        }
+        if (c.line && c.points) plot->GetPen()->SetLineType(vtkPen::SOLID_LINE);
+        if (c.right_axis && !c.points) plot->GetPen()->SetLineType(vtkPen::DASH_LINE);
+        plot->SetLabel(c.label);
+        plot->SetLegendVisibility(!c.label.empty());
+        if (c.right_axis) {
+            chart->SetPlotCorner(plot, 1);
+            right = true;
+        }
+        ++drawn;
+    }
+    if (drawn == 0) throw UserError(fmt::format("chart '{}': no curve has a point to draw", o.title));
+
+    chart->SetTitle(o.title);
+    detail::style_text(chart->GetTitleProperties(), font + font / 4, true);
+    const auto style_axis = [&](int which, const std::string& title, bool log) {
+        vtkAxis* a = chart->GetAxis(which);
+        a->SetTitle(title);
+        a->SetLogScale(log);
+        detail::style_text(a->GetTitleProperties(), font);
+        detail::style_text(a->GetLabelProperties(), font * 5 / 6);
+        a->GetPen()->SetColorF(fg[0], fg[1], fg[2]);
+    };
+    style_axis(vtkAxis::BOTTOM, o.x_label, o.log_x);
+    style_axis(vtkAxis::LEFT, o.y_label, o.log_y);
+    if (right) style_axis(vtkAxis::RIGHT, o.y2_label, false);
+    chart->SetShowLegend(o.legend);
+    if (o.legend) {
+        vtkChartLegend* legend = chart->GetLegend();
+        legend->SetHorizontalAlignment(vtkChartLegend::RIGHT);
+        legend->SetVerticalAlignment(vtkChartLegend::TOP);
+        legend->SetLabelSize(font * 5 / 6);
+    }
+    view->GetScene()->AddItem(chart);
+}
+
+Result read_vem_history(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw UserError(fmt::format("{}: cannot read the VEM history (missing or unreadable)", path));
+    std::string line;
+    if (!std::getline(in, line) || line.empty())
+        throw UserError(fmt::format("{}: the VEM history is empty (no header line)", path));
+    auto split = [](const std::string& l) {
+        std::vector<std::string> f;
+        std::stringstream ss(l);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) f.push_back(cell);
+        if (!l.empty() && l.back() == ',') f.emplace_back();
+        return f;
+    };
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::vector<std::string> header = split(line);
+    const int stage_col = [&] {
+        for (std::size_t c = 0; c < header.size(); ++c)
+            if (header[c] == "stage") return static_cast<int>(c);
+        return -1;
+    }();
+    bool has_cn = false;
+    for (const auto& h : header) has_cn = has_cn || h == "cn";
+    if (!has_cn) throw UserError(fmt::format("{}: not a VEM history: no 'cn' column in the header '{}'", path, line));
+    Result r;
+    r.metric = "vem";
+    ResultSeries s;
+    s.name = "history";
+    s.doc = "VEM history: one row per cycle (history.csv)";
+    s.columns.push_back("cycle");
+    for (std::size_t c = 0; c < header.size(); ++c)
+        if (static_cast<int>(c) != stage_col) s.columns.push_back(header[c]);
+    if (stage_col >= 0) s.columns.push_back("stage_code");
+    std::map<std::string, int> stages;
+    int line_no = 1;
+    while (std::getline(in, line)) {
+        ++line_no;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.empty()) continue;
+        const auto f = split(line);
+        if (f.size() != header.size())
+            throw UserError(fmt::format("{}:{}: {} fields, the header has {}", path, line_no, f.size(), header.size()));
+        std::vector<double> row{static_cast<double>(s.rows.size())};
+        for (std::size_t c = 0; c < f.size(); ++c) {
+            if (static_cast<int>(c) == stage_col) continue;
+            char* end = nullptr;
+            const double v = std::strtod(f[c].c_str(), &end);
+            if (f[c].empty() || end != f[c].c_str() + f[c].size())
+                throw UserError(fmt::format("{}:{}: '{}' in column '{}' is not a number", path, line_no, f[c], header[c]));
+            row.push_back(v);
+        }
+        if (stage_col >= 0) {
+            auto it = stages.emplace(f[stage_col], static_cast<int>(stages.size())).first;
+            row.push_back(it->second);
+        }
+        s.rows.push_back(std::move(row));
+    }
+    if (s.rows.empty()) throw UserError(fmt::format("{}: the VEM history has no rows", path));
+    r.series.push_back(std::move(s));
+    return r;
+}
+
+}  // namespace packlab::render

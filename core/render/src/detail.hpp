@@ -1,0 +1,36 @@
+// Helpers shared by the render pipelines (not installed).
+#pragma once
+#include <string>
+#include <vector>
+
+#include <vtkSmartPointer.h>
+
+#include "packlab/metric.hpp"
+#include "packlab/render/style.hpp"
+
+class vtkRenderer;
+class vtkLookupTable;
+class vtkTextProperty;
+class vtkUnsignedCharArray;
+
+namespace packlab::render::detail {
+
+// Validates color_by / values / colormap against the frame (UserError with `what` in front).
+void check_coloring(const std::string& what, const Frame& frame, const std::string& color_by,
+                    const std::vector<double>& values, const std::string& colormap);
+// [min, max] of the finite values, widened when they coincide; {0, 1} when none is finite.
+std::pair<double, double> value_range(const std::vector<double>& values);
+// Colour of particle i (species palette or the colour map over [lo, hi]).
+Rgb particle_color(const Frame& frame, std::size_t i, const std::string& color_by, const std::vector<double>& values,
+                   const std::string& colormap, double lo, double hi);
+// 256-entry lookup table of a colour map over [lo, hi].
+vtkSmartPointer<vtkLookupTable> make_lut(const std::string& colormap, double lo, double hi);
+// The distinct species present, ascending.
+std::vector<int> species_present(const Frame& frame);
+std::string species_name(const Frame& frame, int s);
+// Plain text style: Arial, foreground colour, no shadow.
+void style_text(vtkTextProperty* p, int font_size, bool bold = false);
+// Pixel size of the renderer's viewport (0, 0 when it has no window or the window no size).
+std::pair<int, int> viewport_pixels(vtkRenderer* renderer);
+
+}  // namespace packlab::render::detail

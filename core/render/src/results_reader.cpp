@@ -1,0 +1,189 @@
+// results.json + DIR/<metric>_<series>.csv back into Results.
+#include "packlab/render/results_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "packlab/error.hpp"
+#include "packlab/render/chart.hpp"
+
+namespace packlab::render {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;  // keeps the file's order of metrics, fits, parameters
+
+namespace {
+
+json parse(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw UserError(fmt::format("{}: cannot read the results file (missing or unreadable)", path));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    try {
+        json j = json::parse(ss.str());
+        if (!j.is_object()) throw UserError(fmt::format("{}: not a packlab results file (the top level is not an object)", path));
+        return j;
+    } catch (const json::exception& e) {
+        throw UserError(fmt::format("{}: not valid JSON: {}", path, e.what()));
+    }
+}
+
+double number(const json& j, const char* key) {
+    if (!j.is_object() || !j.contains(key) || j[key].is_null()) return NAN;
+    if (!j[key].is_number()) throw std::runtime_error(fmt::format("'{}' is not a number", key));
+    return j[key].get<double>();
+}
+
+ResultSeries read_csv(const std::string& path, const std::string& name) {
+    std::ifstream in(path);
+    if (!in) throw UserError(fmt::format("{}: cannot read the series file", path));
+    ResultSeries s;
+    s.name = name;
+    std::string line;
+    auto split = [](const std::string& l) {
+        std::vector<std::string> f;
+        std::stringstream ss(l);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) f.push_back(cell);
+        if (!l.empty() && l.back() == ',') f.emplace_back();
+        return f;
+    };
+    if (!std::getline(in, line) || line.empty()) throw UserError(fmt::format("{}: empty series file (no header)", path));
+    if (line.back() == '\r') line.pop_back();
+    s.columns = split(line);
+    int line_no = 1;
+    while (std::getline(in, line)) {
+        ++line_no;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.empty()) continue;
+        const auto f = split(line);
+        if (f.size() != s.columns.size())
+            throw UserError(fmt::format("{}:{}: {} fields, the header has {}", path, line_no, f.size(), s.columns.size()));
+        std::vector<double> row;
+        row.reserve(f.size());
+        for (std::size_t c = 0; c < f.size(); ++c) {
+            char* end = nullptr;
+            const double v = std::strtod(f[c].c_str(), &end);
+            if (f[c].empty() || end != f[c].c_str() + f[c].size())
+                throw UserError(fmt::format("{}:{}: '{}' in column '{}' is not a number", path, line_no, f[c], s.columns[c]));
+            row.push_back(v);
+        }
+        s.rows.push_back(std::move(row));
+    }
+    return s;
+}
+
+// Default x / y columns of a fit on a series.
+void fit_columns(const std::string& metric, const ResultSeries* s, ResultFit& f) {
+    if (metric == "pore_size" && f.series == "exclusion_probability") f.x_column = "r_over_rS", f.y_column = "P";
+    else if (metric == "voronoi" && f.series == "histogram") f.x_column = "nu_center", f.y_column = "density";
+    else if (s && s->columns.size() >= 2) f.x_column = s->columns[0], f.y_column = s->columns[1];
+}
+
+}  // namespace
+
+std::string read_provenance(const std::string& path) {
+    const json j = parse(path);
+    return j.contains("provenance") ? j["provenance"].dump() : std::string();
+}
+
+std::vector<Result> read_results(const std::string& path) {
+    const json j = parse(path);
+    const fs::path dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+
+    std::vector<std::string> metrics;
+    for (auto it = j.begin(); it != j.end(); ++it)
+        if (it.key() != "provenance") metrics.push_back(it.key());
+
+    // CSV files beside the JSON.
+    std::vector<std::string> csvs;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+        if (e.is_regular_file() && e.path().extension() == ".csv") csvs.push_back(e.path().filename().string());
+    std::sort(csvs.begin(), csvs.end());
+
+    std::vector<Result> out;
+    for (const auto& m : metrics) {
+        const json& jm = j[m];
+        if (!jm.is_object()) throw UserError(fmt::format("{}: '{}' is not an object of results", path, m));
+        Result r;
+        r.metric = m;
+        try {
+            for (auto it = jm.begin(); it != jm.end(); ++it) {
+                const json& v = it.value();
+                if (it.key() == "fits" || it.key() == "warnings" || !v.is_object() || !v.contains("value")) continue;
+                ResultScalar s;
+                s.name = it.key();
+                s.value = number(v, "value");
+                s.error = number(v, "error");
+                if (std::isnan(s.error) && !v.contains("error")) s.error = 0.0;
+                s.unit = v.contains("unit") && v["unit"].is_string() ? v["unit"].get<std::string>() : "";
+                r.scalars.push_back(std::move(s));
+            }
+            if (jm.contains("warnings") && jm["warnings"].is_array())
+                for (const auto& w : jm["warnings"])
+                    if (w.is_string()) r.warnings.push_back(w.get<std::string>());
+        } catch (const std::exception& e) {
+            throw UserError(fmt::format("{}: metric '{}': {}", path, m, e.what()));
+        }
+        // Series: <metric>_<name>.csv, unless the file belongs to a longer metric name.
+        const std::string prefix = m + "_";
+        for (const auto& f : csvs) {
+            if (f.rfind(prefix, 0) != 0) continue;
+            bool other = false;
+            for (const auto& m2 : metrics)
+                if (m2.size() > m.size() && f.rfind(m2 + "_", 0) == 0) other = true;
+            if (other) continue;
+            const std::string name = f.substr(prefix.size(), f.size() - prefix.size() - 4);
+            if (name.empty()) continue;
+            r.series.push_back(read_csv((dir / f).string(), name));
+        }
+        // Fits, in file order.
+        if (jm.contains("fits")) {
+            const json& jf = jm["fits"];
+            if (!jf.is_object()) throw UserError(fmt::format("{}: metric '{}': 'fits' is not an object", path, m));
+            for (auto it = jf.begin(); it != jf.end(); ++it) {
+                const json& v = it.value();
+                ResultFit f;
+                f.name = it.key();
+                try {
+                    f.model = v.value("model", "");
+                    f.series = v.value("series", "");
+                    f.r2 = number(v, "r2");
+                    if (v.contains("parameters") && v["parameters"].is_object())
+                        for (auto p = v["parameters"].begin(); p != v["parameters"].end(); ++p) {
+                            f.parameter_names.push_back(p.key());
+                            f.parameters.push_back(number(p.value(), "value"));
+                            f.errors.push_back(number(p.value(), "error"));
+                        }
+                } catch (const std::exception& e) {
+                    throw UserError(fmt::format("{}: metric '{}', fit '{}': {}", path, m, f.name, e.what()));
+                }
+                const ResultSeries* s = nullptr;
+                for (const auto& ser : r.series)
+                    if (ser.name == f.series) s = &ser;
+                fit_columns(m, s, f);
+                if (s) {
+                    int xc = -1;
+                    for (std::size_t c = 0; c < s->columns.size(); ++c)
+                        if (s->columns[c] == f.x_column) xc = static_cast<int>(c);
+                    if (xc >= 0) {
+                        std::vector<double> x;
+                        for (const auto& row : s->rows) x.push_back(row[xc]);
+                        f.curve = evaluate_fit(f, x);
+                    }
+                }
+                r.fits.push_back(std::move(f));
+            }
+        }
+        out.push_back(std::move(r));
+    }
+    return out;
+}
+
+}  // namespace packlab::render

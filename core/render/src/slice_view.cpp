@@ -1,0 +1,485 @@
+// Slice view, panels: geometry of the slab and its VTK pipeline.
+#include "packlab/render/slice_view.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <set>
+
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkCoordinate.h>
+#include <vtkFloatArray.h>
+#include <vtkLookupTable.h>
+#include <vtkNew.h>
+#include <vtkOpenGLSphereMapper.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+#include <vtkUnsignedCharArray.h>
+
+#include "detail.hpp"
+#include "packlab/error.hpp"
+
+namespace packlab::render {
+
+namespace detail {
+
+void check_coloring(const std::string& what, const Frame& frame, const std::string& color_by,
+                    const std::vector<double>& values, const std::string& colormap) {
+    if (color_by == "species") return;
+    if (color_by.empty())
+        throw UserError(fmt::format("{}: color_by is empty: allowed 'species' or the name of a per-particle value", what));
+    if (values.size() != frame.size())
+        throw UserError(fmt::format("{}: colouring by '{}' needs one value per particle: got {} values for {} particles",
+                                    what, color_by, values.size(), frame.size()));
+    (void)colormap_color(colormap, 0.0);  // UserError for an unknown map
+}
+
+std::pair<double, double> value_range(const std::vector<double>& values) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (double v : values)
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    if (!(lo <= hi)) return {0.0, 1.0};
+    if (hi - lo <= 1e-12 * std::max(std::abs(lo), std::abs(hi))) {
+        const double pad = lo == 0.0 ? 0.5 : 0.5 * std::abs(lo) * 1e-3 + 1e-300;
+        return {lo - pad, hi + pad};
+    }
+    return {lo, hi};
+}
+
+Rgb particle_color(const Frame& frame, std::size_t i, const std::string& color_by, const std::vector<double>& values,
+                   const std::string& colormap, double lo, double hi) {
+    if (color_by == "species") return palette_color(i < frame.species.size() ? frame.species[i] : 0);
+    const double v = values[i];
+    if (!std::isfinite(v)) return {0.6, 0.6, 0.6};
+    return colormap_color(colormap, (v - lo) / (hi - lo));
+}
+
+vtkSmartPointer<vtkLookupTable> make_lut(const std::string& colormap, double lo, double hi) {
+    auto lut = vtkSmartPointer<vtkLookupTable>::New();
+    const int n = 256;
+    lut->SetNumberOfTableValues(n);
+    lut->SetTableRange(lo, hi);
+    for (int k = 0; k < n; ++k) {
+        const Rgb c = colormap_color(colormap, k / double(n - 1));
+        lut->SetTableValue(k, c[0], c[1], c[2], 1.0);
+    }
+    return lut;
+}
+
+std::vector<int> species_present(const Frame& frame) {
+    std::set<int> s(frame.species.begin(), frame.species.end());
+    if (s.empty() && frame.size() > 0) s.insert(0);
+    return {s.begin(), s.end()};
+}
+
+std::string species_name(const Frame& frame, int s) {
+    if (s >= 0 && static_cast<std::size_t>(s) < frame.species_names.size() && !frame.species_names[s].empty())
+        return frame.species_names[s];
+    return fmt::format("species {}", s);
+}
+
+void style_text(vtkTextProperty* p, int font_size, bool bold) {
+    const Rgb fg = foreground_color();
+    p->SetFontFamilyToArial();
+    p->SetFontSize(font_size);
+    p->SetColor(fg[0], fg[1], fg[2]);
+    p->SetBold(bold);
+    p->SetItalic(false);
+    p->SetShadow(false);
+}
+
+std::pair<int, int> viewport_pixels(vtkRenderer* renderer) {
+    vtkRenderWindow* w = renderer->GetRenderWindow();
+    if (!w) return {0, 0};
+    const int* size = w->GetSize();
+    double vp[4];
+    renderer->GetViewport(vp);
+    return {static_cast<int>(std::lround((vp[2] - vp[0]) * size[0])),
+            static_cast<int>(std::lround((vp[3] - vp[1]) * size[1]))};
+}
+
+}  // namespace detail
+
+namespace {
+
+void check_options(const Frame& frame, const SliceOptions& o) {
+    if (!(frame.box_edge > 0.0) || !std::isfinite(frame.box_edge))
+        throw UserError(fmt::format("slice: the box edge {} is not a positive number", frame.box_edge));
+    if (!(frame.reference_radius > 0.0) || !std::isfinite(frame.reference_radius))
+        throw UserError(fmt::format("slice: the reference radius r_S = {} is not a positive number", frame.reference_radius));
+    if (o.axis < 0 || o.axis > 2)
+        throw UserError(fmt::format("slice: axis = {} is out of range: allowed 0 (x), 1 (y), 2 (z)", o.axis));
+    if (!(o.at >= 0.0 && o.at <= 1.0))
+        throw UserError(fmt::format("slice: at = {} is out of range: allowed 0 <= at <= 1 (fraction of the box edge)", o.at));
+    if (!(o.thickness > 0.0) || !std::isfinite(o.thickness))
+        throw UserError(fmt::format("slice: thickness = {} is out of range: allowed thickness > 0 (particle diameters)",
+                                    o.thickness));
+    detail::check_coloring("slice", frame, o.color_by, o.values, o.colormap);
+}
+
+bool has_legend(const Frame& frame, const SliceOptions& o) {
+    return o.color_by == "species" && detail::species_present(frame).size() > 1;
+}
+
+// Margins around the box face, as fractions of L.
+struct Margins {
+    double left, right, bottom, top;
+};
+Margins margins(const Frame& frame, const SliceOptions& o) {
+    Margins m{0.05, 0.05, 0.05, 0.05};
+    if (!o.title.empty()) m.top = 0.12;
+    if (o.scale_bar) m.bottom = 0.12;
+    if ((o.color_by != "species" && o.color_bar) || has_legend(frame, o)) m.right = 0.34;
+    return m;
+}
+
+double coord(const Frame& f, int axis, std::size_t i) { return axis == 0 ? f.x[i] : axis == 1 ? f.y[i] : f.z[i]; }
+
+// Largest of {1, 2, 5} x 10^k not above x (> 0).
+double nice_below(double x) {
+    const double e = std::pow(10.0, std::floor(std::log10(x)));
+    const double m = x / e;
+    return (m >= 5.0 ? 5.0 : m >= 2.0 ? 2.0 : 1.0) * e;
+}
+
+std::string format_number(double v) {
+    std::string s = fmt::format("{:.3g}", v);
+    return s;
+}
+
+vtkSmartPointer<vtkActor> flat_actor(vtkPolyData* data, const Rgb& color, double line_width = 1.0) {
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputData(data);
+    auto actor = vtkSmartPointer<vtkActor>::New();
+    actor->SetMapper(mapper);
+    actor->GetProperty()->LightingOff();
+    actor->GetProperty()->SetColor(color[0], color[1], color[2]);
+    actor->GetProperty()->SetLineWidth(static_cast<float>(line_width));
+    return actor;
+}
+
+// Axis-aligned rectangle [u0, u1] x [v0, v1] at depth w as a polygon.
+void add_rect(vtkPoints* pts, vtkCellArray* polys, double u0, double u1, double v0, double v1, double w) {
+    const vtkIdType b = pts->GetNumberOfPoints();
+    pts->InsertNextPoint(u0, v0, w);
+    pts->InsertNextPoint(u1, v0, w);
+    pts->InsertNextPoint(u1, v1, w);
+    pts->InsertNextPoint(u0, v1, w);
+    const vtkIdType ids[4] = {b, b + 1, b + 2, b + 3};
+    polys->InsertNextCell(4, ids);
+}
+
+void add_circle(vtkPoints* pts, vtkCellArray* polys, vtkCellArray* lines, double u, double v, double r, double w,
+                int segments) {
+    const vtkIdType b = pts->GetNumberOfPoints();
+    for (int k = 0; k < segments; ++k) {
+        const double t = 2.0 * M_PI * k / segments;
+        pts->InsertNextPoint(u + r * std::cos(t), v + r * std::sin(t), w);
+    }
+    std::vector<vtkIdType> ids(segments + 1);
+    for (int k = 0; k < segments; ++k) ids[k] = b + k;
+    ids[segments] = b;
+    if (polys) polys->InsertNextCell(segments, ids.data());
+    if (lines) lines->InsertNextCell(segments + 1, ids.data());
+}
+
+}  // namespace
+
+std::string format_length(double metres) {
+    struct Unit {
+        double scale;
+        const char* name;
+    };
+    static const Unit units[] = {{1.0, "m"}, {1e-3, "mm"}, {1e-6, "um"}, {1e-9, "nm"}};
+    const double a = std::abs(metres);
+    for (const auto& u : units)
+        if (a >= u.scale * (1.0 - 1e-9)) return fmt::format("{} {}", format_number(metres / u.scale), u.name);
+    return fmt::format("{:.3g} m", metres);
+}
+
+std::vector<SlabParticle> particles_in_slab(const Frame& frame, const SliceOptions& o) {
+    check_options(frame, o);
+    const double L = frame.box_edge;
+    const double half = 0.5 * o.thickness * 2.0 * frame.reference_radius;
+    const double centre = o.at * L;
+    const int ua = (o.axis + 1) % 3, va = (o.axis + 2) % 3;
+    std::vector<SlabParticle> out;
+    for (std::size_t i = 0; i < frame.size(); ++i) {
+        const double r = frame.radius[i];
+        double w = coord(frame, o.axis, i) - centre;
+        w -= L * std::round(w / L);
+        const double aw = std::abs(w);
+        if (!(aw < half + r)) continue;
+        const double drawn =
+            o.style == SliceOptions::Style::spheres || aw <= half ? r : std::sqrt(r * r - (aw - half) * (aw - half));
+        const double u0 = coord(frame, ua, i), v0 = coord(frame, va, i);
+        for (double du : {-L, 0.0, L}) {
+            const double u = u0 + du;
+            if (!(u + drawn > 0.0 && u - drawn < L)) continue;
+            for (double dv : {-L, 0.0, L}) {
+                const double v = v0 + dv;
+                if (!(v + drawn > 0.0 && v - drawn < L)) continue;
+                out.push_back({i, u, v, w, drawn});
+            }
+        }
+    }
+    return out;
+}
+
+SliceRect slice_rect(const Frame& frame, const SliceOptions& o, double aspect) {
+    const double L = frame.box_edge;
+    const Margins m = margins(frame, o);
+    double u0 = -m.left * L, u1 = (1.0 + m.right) * L, v0 = -m.bottom * L, v1 = (1.0 + m.top) * L;
+    if (!(aspect > 0.0) || !std::isfinite(aspect)) aspect = 1.0;
+    const double w = u1 - u0, h = v1 - v0;
+    if (w / h < aspect) {
+        const double extra = 0.5 * (h * aspect - w);
+        u0 -= extra, u1 += extra;
+    } else {
+        const double extra = 0.5 * (w / aspect - h);
+        v0 -= extra, v1 += extra;
+    }
+    return {u0, u1, v0, v1};
+}
+
+std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOptions& o) {
+    if (!renderer) throw UserError("slice: no renderer");
+    const std::vector<SlabParticle> slab = particles_in_slab(frame, o);
+    const char* axis_name[] = {"x", "y", "z"};
+    if (slab.empty())
+        throw UserError(fmt::format("slice: the slab {} = {} L, {} d_S thick, holds no particle (of {})",
+                                    axis_name[o.axis], o.at, o.thickness, frame.size()));
+    const double L = frame.box_edge;
+    const bool by_species = o.color_by == "species";
+    const auto [lo, hi] = by_species ? std::pair{0.0, 1.0} : detail::value_range(o.values);
+
+    const auto [px_w, px_h] = detail::viewport_pixels(renderer);
+    const double aspect = px_w > 0 && px_h > 0 ? double(px_w) / px_h : 1.0;
+    const SliceRect rect = slice_rect(frame, o, aspect);
+    const double px_per_m = px_h > 0 ? px_h / (rect.v_max - rect.v_min) : 0.0;
+    const int font = px_h > 0 ? std::max(9, static_cast<int>(std::lround(0.032 * px_h))) : 14;
+
+    const Rgb bg = background_color(), fg = foreground_color();
+    renderer->SetBackground(bg[0], bg[1], bg[2]);
+
+    // Depths (the camera looks down -w): particles |w| < L, mask 1.2 L, overlays 1.3 L.
+    const double w_mask = 1.2 * L, w_over = 1.3 * L;
+
+    vtkNew<vtkUnsignedCharArray> colors;
+    colors->SetNumberOfComponents(3);
+    colors->SetName("colors");
+    colors->SetNumberOfTuples(static_cast<vtkIdType>(slab.size()));
+    for (std::size_t k = 0; k < slab.size(); ++k) {
+        const Rgb c = detail::particle_color(frame, slab[k].index, o.color_by, o.values, o.colormap, lo, hi);
+        const unsigned char rgb[3] = {static_cast<unsigned char>(std::lround(255.0 * c[0])),
+                                      static_cast<unsigned char>(std::lround(255.0 * c[1])),
+                                      static_cast<unsigned char>(std::lround(255.0 * c[2]))};
+        colors->SetTypedTuple(static_cast<vtkIdType>(k), rgb);
+    }
+
+    if (o.style == SliceOptions::Style::spheres) {
+        vtkNew<vtkPoints> pts;
+        pts->SetNumberOfPoints(static_cast<vtkIdType>(slab.size()));
+        vtkNew<vtkFloatArray> radius;  // float: a double array gives garbage radii (RENDERING.md)
+        radius->SetName("radius");
+        radius->SetNumberOfTuples(static_cast<vtkIdType>(slab.size()));
+        vtkNew<vtkCellArray> verts;
+        for (std::size_t k = 0; k < slab.size(); ++k) {
+            pts->SetPoint(static_cast<vtkIdType>(k), slab[k].u, slab[k].v, slab[k].w);
+            radius->SetValue(static_cast<vtkIdType>(k), static_cast<float>(slab[k].radius));
+            const vtkIdType id = static_cast<vtkIdType>(k);
+            verts->InsertNextCell(1, &id);
+        }
+        vtkNew<vtkPolyData> data;
+        data->SetPoints(pts);
+        data->SetVerts(verts);
+        data->GetPointData()->AddArray(radius);
+        data->GetPointData()->SetScalars(colors);
+        vtkNew<vtkOpenGLSphereMapper> mapper;
+        mapper->SetInputData(data);
+        mapper->SetScaleArray("radius");
+        mapper->SetColorModeToDirectScalars();
+        mapper->ScalarVisibilityOn();
+        vtkNew<vtkActor> actor;
+        actor->SetMapper(mapper);
+        actor->GetProperty()->SetAmbient(0.0);
+        actor->GetProperty()->SetDiffuse(1.0);
+        actor->GetProperty()->SetSpecular(0.0);
+        renderer->AddActor(actor);
+    } else {
+        // Flat disks with a thin dark rim, at their depth so the nearer one covers the farther.
+        vtkNew<vtkPoints> pts;
+        vtkNew<vtkCellArray> polys;
+        vtkNew<vtkPoints> rim_pts;
+        vtkNew<vtkCellArray> rims;
+        for (std::size_t k = 0; k < slab.size(); ++k) {
+            const double rpx = slab[k].radius * px_per_m;
+            const int segments = px_per_m > 0 ? std::clamp(static_cast<int>(rpx * 1.5), 12, 64) : 40;
+            add_circle(pts, polys, nullptr, slab[k].u, slab[k].v, slab[k].radius, slab[k].w, segments);
+            add_circle(rim_pts, nullptr, rims, slab[k].u, slab[k].v, slab[k].radius, slab[k].w + 1e-4 * L, segments);
+        }
+        vtkNew<vtkPolyData> data;
+        data->SetPoints(pts);
+        data->SetPolys(polys);
+        data->GetCellData()->SetScalars(colors);
+        vtkNew<vtkPolyDataMapper> mapper;
+        mapper->SetInputData(data);
+        mapper->SetColorModeToDirectScalars();
+        mapper->SetScalarModeToUseCellData();
+        mapper->ScalarVisibilityOn();
+        vtkNew<vtkActor> actor;
+        actor->SetMapper(mapper);
+        actor->GetProperty()->LightingOff();
+        renderer->AddActor(actor);
+        vtkNew<vtkPolyData> rim_data;
+        rim_data->SetPoints(rim_pts);
+        rim_data->SetLines(rims);
+        renderer->AddActor(flat_actor(rim_data, {0.25, 0.25, 0.25}));
+    }
+
+    // Mask: covers everything outside the box face (images reaching beyond the edges).
+    {
+        vtkNew<vtkPoints> pts;
+        vtkNew<vtkCellArray> polys;
+        const double big = 20.0 * L;
+        add_rect(pts, polys, -big, 0.0, -big, L + big, w_mask);
+        add_rect(pts, polys, L, L + big, -big, L + big, w_mask);
+        add_rect(pts, polys, 0.0, L, -big, 0.0, w_mask);
+        add_rect(pts, polys, 0.0, L, L, L + big, w_mask);
+        vtkNew<vtkPolyData> data;
+        data->SetPoints(pts);
+        data->SetPolys(polys);
+        renderer->AddActor(flat_actor(data, bg));
+    }
+    // Box face outline.
+    {
+        vtkNew<vtkPoints> pts;
+        vtkNew<vtkCellArray> lines;
+        pts->InsertNextPoint(0.0, 0.0, w_over);
+        pts->InsertNextPoint(L, 0.0, w_over);
+        pts->InsertNextPoint(L, L, w_over);
+        pts->InsertNextPoint(0.0, L, w_over);
+        const vtkIdType ids[5] = {0, 1, 2, 3, 0};
+        lines->InsertNextCell(5, ids);
+        vtkNew<vtkPolyData> data;
+        data->SetPoints(pts);
+        data->SetLines(lines);
+        renderer->AddActor(flat_actor(data, {0.45, 0.45, 0.45}));
+    }
+    auto world_text = [&](const std::string& text, double u, double v, int size, int hjust, bool bold = false) {
+        vtkNew<vtkTextActor> t;
+        t->SetInput(text.c_str());
+        detail::style_text(t->GetTextProperty(), size, bold);
+        t->GetTextProperty()->SetVerticalJustificationToCentered();
+        if (hjust == 0) t->GetTextProperty()->SetJustificationToLeft();
+        if (hjust == 1) t->GetTextProperty()->SetJustificationToCentered();
+        if (hjust == 2) t->GetTextProperty()->SetJustificationToRight();
+        t->GetPositionCoordinate()->SetCoordinateSystemToWorld();
+        t->GetPositionCoordinate()->SetValue(u, v, w_over);
+        renderer->AddActor2D(t);
+    };
+    const Margins m = margins(frame, o);
+    if (!o.title.empty()) world_text(o.title, 0.5 * L, L + 0.5 * m.top * L, font + font / 4, 1, true);
+    if (o.scale_bar) {
+        const double d_s = 2.0 * frame.reference_radius;
+        const double n = nice_below(0.25 * L / d_s);
+        const double len = n * d_s, vbar = -0.5 * m.bottom * L;
+        vtkNew<vtkPoints> pts;
+        vtkNew<vtkCellArray> polys;
+        add_rect(pts, polys, 0.0, len, vbar - 0.006 * L, vbar + 0.006 * L, w_over);
+        vtkNew<vtkPolyData> data;
+        data->SetPoints(pts);
+        data->SetPolys(polys);
+        renderer->AddActor(flat_actor(data, fg));
+        world_text(fmt::format("{} d_S = {}", format_number(n), format_length(len)), len + 0.03 * L, vbar, font, 0);
+    }
+    if (!by_species && o.color_bar) {
+        vtkNew<vtkScalarBarActor> bar;
+        bar->SetLookupTable(detail::make_lut(o.colormap, lo, hi));
+        bar->SetTitle(o.color_by.c_str());
+        bar->SetNumberOfLabels(5);
+        bar->SetOrientationToVertical();
+        bar->UnconstrainedFontSizeOn();
+        detail::style_text(bar->GetTitleTextProperty(), font);
+        detail::style_text(bar->GetLabelTextProperty(), font * 4 / 5);
+        bar->SetLabelFormat("%-#6.3g");
+        const double du = rect.u_max - rect.u_min, dv = rect.v_max - rect.v_min;
+        bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+        bar->GetPositionCoordinate()->SetValue((L * 1.05 - rect.u_min) / du, (0.0 - rect.v_min) / dv);
+        bar->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
+        bar->SetPosition2(0.27 * L / du, L / dv);
+        bar->SetBarRatio(0.25);
+        renderer->AddActor2D(bar);
+    } else if (has_legend(frame, o)) {
+        vtkNew<vtkPoints> pts;
+        vtkNew<vtkCellArray> polys;
+        vtkNew<vtkUnsignedCharArray> cols;
+        cols->SetNumberOfComponents(3);
+        const auto present = detail::species_present(frame);
+        double v = L - 0.04 * L;
+        for (int s : present) {
+            add_circle(pts, polys, nullptr, L * 1.08, v, 0.025 * L, w_over, 32);
+            const Rgb c = palette_color(s);
+            cols->InsertNextTuple3(std::round(255 * c[0]), std::round(255 * c[1]), std::round(255 * c[2]));
+            world_text(detail::species_name(frame, s), L * 1.13, v, font, 0);
+            v -= 0.08 * L;
+        }
+        vtkNew<vtkPolyData> data;
+        data->SetPoints(pts);
+        data->SetPolys(polys);
+        data->GetCellData()->SetScalars(cols);
+        vtkNew<vtkPolyDataMapper> mapper;
+        mapper->SetInputData(data);
+        mapper->SetColorModeToDirectScalars();
+        mapper->SetScalarModeToUseCellData();
+        vtkNew<vtkActor> actor;
+        actor->SetMapper(mapper);
+        actor->GetProperty()->LightingOff();
+        renderer->AddActor(actor);
+    }
+
+    // Camera along -w, parallel projection framing the rectangle.
+    vtkCamera* cam = renderer->GetActiveCamera();
+    const double uc = 0.5 * (rect.u_min + rect.u_max), vc = 0.5 * (rect.v_min + rect.v_max);
+    const double dist = 10.0 * L;
+    cam->ParallelProjectionOn();
+    cam->SetFocalPoint(uc, vc, 0.0);
+    cam->SetPosition(uc, vc, dist);
+    cam->SetViewUp(0.0, 1.0, 0.0);
+    cam->SetParallelScale(0.5 * (rect.v_max - rect.v_min));
+    cam->SetClippingRange(dist - 2.0 * L, dist + 2.0 * L);
+    return slab.size();
+}
+
+std::vector<std::size_t> add_panel(vtkRenderWindow* window, const std::vector<PanelItem>& items) {
+    if (!window) throw UserError("panel: no render window");
+    if (items.empty()) throw UserError("panel: no slices to draw");
+    std::vector<std::size_t> counts;
+    const double n = static_cast<double>(items.size());
+    for (std::size_t k = 0; k < items.size(); ++k) {
+        vtkNew<vtkRenderer> r;
+        r->SetViewport(static_cast<double>(k) / n, 0.0, static_cast<double>(k + 1) / n, 1.0);
+        window->AddRenderer(r);
+        SliceOptions o = items[k].options;
+        if (!items[k].title.empty()) o.title = items[k].title;
+        try {
+            counts.push_back(add_slice(r, items[k].frame, o));
+        } catch (const UserError& e) {
+            throw UserError(fmt::format("panel {} of {}: {}", k + 1, items.size(), e.what()));
+        }
+    }
+    return counts;
+}
+
+}  // namespace packlab::render

@@ -1,0 +1,133 @@
+// 3D view: imposter spheres of the whole packing and the box outline.
+#include "packlab/render/view3d.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkFloatArray.h>
+#include <vtkLookupTable.h>
+#include <vtkNew.h>
+#include <vtkOpenGLSphereMapper.h>
+#include <vtkOutlineSource.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+#include <vtkUnsignedCharArray.h>
+
+#include "detail.hpp"
+#include "packlab/error.hpp"
+
+namespace packlab::render {
+
+std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOptions& o) {
+    if (!renderer) throw UserError("view3d: no renderer");
+    if (frame.size() == 0) throw UserError("view3d: the packing has no particles");
+    if (!(frame.box_edge > 0.0) || !std::isfinite(frame.box_edge))
+        throw UserError(fmt::format("view3d: the box edge {} is not a positive number", frame.box_edge));
+    detail::check_coloring("view3d", frame, o.color_by, o.values, o.colormap);
+    const bool by_species = o.color_by == "species";
+    const auto [lo, hi] = by_species ? std::pair{0.0, 1.0} : detail::value_range(o.values);
+    const double L = frame.box_edge;
+    const std::size_t n = frame.size();
+
+    vtkNew<vtkPoints> pts;
+    pts->SetNumberOfPoints(static_cast<vtkIdType>(n));
+    vtkNew<vtkFloatArray> radius;
+    radius->SetName("radius");
+    radius->SetNumberOfTuples(static_cast<vtkIdType>(n));
+    vtkNew<vtkUnsignedCharArray> colors;
+    colors->SetNumberOfComponents(3);
+    colors->SetName("colors");
+    colors->SetNumberOfTuples(static_cast<vtkIdType>(n));
+    vtkNew<vtkCellArray> verts;
+    for (std::size_t i = 0; i < n; ++i) {
+        const vtkIdType id = static_cast<vtkIdType>(i);
+        pts->SetPoint(id, frame.x[i], frame.y[i], frame.z[i]);
+        radius->SetValue(id, static_cast<float>(frame.radius[i]));
+        const Rgb c = detail::particle_color(frame, i, o.color_by, o.values, o.colormap, lo, hi);
+        colors->SetTuple3(id, std::round(255 * c[0]), std::round(255 * c[1]), std::round(255 * c[2]));
+        verts->InsertNextCell(1, &id);
+    }
+    vtkNew<vtkPolyData> data;
+    data->SetPoints(pts);
+    data->SetVerts(verts);
+    data->GetPointData()->AddArray(radius);
+    data->GetPointData()->SetScalars(colors);
+    vtkNew<vtkOpenGLSphereMapper> mapper;
+    mapper->SetInputData(data);
+    mapper->SetScaleArray("radius");
+    mapper->SetColorModeToDirectScalars();
+    mapper->ScalarVisibilityOn();
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetAmbient(0.1);
+    actor->GetProperty()->SetDiffuse(0.9);
+    actor->GetProperty()->SetSpecular(0.2);
+    actor->GetProperty()->SetSpecularPower(30.0);
+    renderer->AddActor(actor);
+
+    vtkNew<vtkOutlineSource> box;
+    box->SetBounds(0.0, L, 0.0, L, 0.0, L);
+    vtkNew<vtkPolyDataMapper> box_mapper;
+    box_mapper->SetInputConnection(box->GetOutputPort());
+    vtkNew<vtkActor> box_actor;
+    box_actor->SetMapper(box_mapper);
+    const Rgb fg = foreground_color(), bg = background_color();
+    box_actor->GetProperty()->SetColor(fg[0], fg[1], fg[2]);
+    box_actor->GetProperty()->LightingOff();
+    box_actor->GetProperty()->SetLineWidth(1.5f);
+    renderer->AddActor(box_actor);
+    renderer->SetBackground(bg[0], bg[1], bg[2]);
+
+    const auto [px_w, px_h] = detail::viewport_pixels(renderer);
+    (void)px_w;
+    const int font = px_h > 0 ? std::max(9, static_cast<int>(std::lround(0.032 * px_h))) : 14;
+    if (!o.title.empty()) {
+        vtkNew<vtkTextActor> t;
+        t->SetInput(o.title.c_str());
+        detail::style_text(t->GetTextProperty(), font + font / 4, true);
+        t->GetTextProperty()->SetJustificationToCentered();
+        t->GetTextProperty()->SetVerticalJustificationToTop();
+        t->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+        t->GetPositionCoordinate()->SetValue(0.5, 0.97);
+        renderer->AddActor2D(t);
+    }
+    if (!by_species && o.color_bar) {
+        vtkNew<vtkScalarBarActor> bar;
+        bar->SetLookupTable(detail::make_lut(o.colormap, lo, hi));
+        bar->SetTitle(o.color_by.c_str());
+        bar->SetNumberOfLabels(5);
+        bar->UnconstrainedFontSizeOn();
+        detail::style_text(bar->GetTitleTextProperty(), font);
+        detail::style_text(bar->GetLabelTextProperty(), font * 4 / 5);
+        bar->SetLabelFormat("%-#6.3g");
+        bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+        bar->GetPositionCoordinate()->SetValue(0.84, 0.1);
+        bar->SetPosition2(0.14, 0.8);
+        renderer->AddActor2D(bar);
+    }
+
+    vtkCamera* cam = renderer->GetActiveCamera();
+    const double c = 0.5 * L;
+    cam->SetFocalPoint(c, c, c);
+    cam->SetPosition(c, c - 3.0 * L, c);  // looking along +y, z up
+    cam->SetViewUp(0.0, 0.0, 1.0);
+    cam->Azimuth(o.azimuth);
+    cam->Elevation(o.elevation);
+    cam->OrthogonalizeViewUp();
+    cam->SetParallelProjection(o.parallel);
+    renderer->ResetCamera();
+    if (!o.parallel) cam->Zoom(1.15);
+    return n;
+}
+
+}  // namespace packlab::render

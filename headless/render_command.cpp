@@ -1,0 +1,321 @@
+// `packlab render ...`: slices, panels and charts of packings and results, written as PNG through
+// the OSMesa canvas. Every input is read and checked before the image is drawn; the PNG is written
+// to a temporary name and renamed, so a failure leaves no file.
+#include "render_command.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <vtkContextView.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+
+#include "offscreen.hpp"
+#include "packlab/error.hpp"
+#include "packlab/packing.hpp"
+#include "packlab/render/chart.hpp"
+#include "packlab/render/results_reader.hpp"
+#include "packlab/render/slice_view.hpp"
+
+namespace fs = std::filesystem;
+
+namespace packlab::headless {
+
+namespace {
+
+int parse_axis(const std::string& axis) {
+    if (axis == "x" || axis == "0") return 0;
+    if (axis == "y" || axis == "1") return 1;
+    if (axis == "z" || axis == "2") return 2;
+    throw UserError(fmt::format("--axis {}: the slab normal must be x, y or z", axis));
+}
+
+void check_png_path(const std::string& path) {
+    if (path.empty()) throw UserError("-o,--output FILE.png is required");
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext != ".png") throw UserError(fmt::format("-o {}: the image is written as PNG; name it *.png", path));
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw UserError(fmt::format("-o {}: is a folder; give a file name *.png", path));
+    const fs::path parent = fs::path(path).parent_path();
+    if (!parent.empty() && !fs::is_directory(parent, ec))
+        throw UserError(fmt::format("-o {}: the folder {} does not exist", path, parent.string()));
+}
+
+Frame read_frame(const std::string& path, double box) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) throw UserError(fmt::format("{}: no such packing file", path));
+    return frame_from_packing(read_packing(path, box));
+}
+
+render::SliceOptions slice_options(const SliceRequest& r, const Frame& frame) {
+    render::SliceOptions o;
+    o.axis = parse_axis(r.axis);
+    o.at = r.at;
+    o.thickness = r.thickness;
+    if (r.style == "spheres") o.style = render::SliceOptions::Style::spheres;
+    else if (r.style == "disks") o.style = render::SliceOptions::Style::disks;
+    else throw UserError(fmt::format("--style {}: the particles are drawn as spheres or disks", r.style));
+    if (!(r.at >= 0.0 && r.at <= 1.0))
+        throw UserError(fmt::format("--at {}: the slab centre is a fraction of the box edge, in [0, 1]", r.at));
+    if (!(r.thickness > 0.0))
+        throw UserError(fmt::format("--thickness {}: the slab thickness (in particle diameters) must be > 0", r.thickness));
+    o.colormap = r.colormap;
+    o.title = r.title;
+    if (r.color_by == "species") {
+        o.color_by = "species";
+    } else if (r.color_by == "radius") {
+        o.color_by = "radius / r_S";
+        o.values.reserve(frame.size());
+        for (double rad : frame.radius) o.values.push_back(rad / frame.reference_radius);
+    } else {
+        throw UserError(fmt::format("--color-by {}: colour by species or radius", r.color_by));
+    }
+    return o;
+}
+
+// Default label of a run on a chart: the folder of its results.json ("out/quick" -> "quick").
+std::string run_label(const std::string& results_path) {
+    const fs::path p = fs::absolute(results_path).lexically_normal();
+    const std::string folder = p.parent_path().filename().string();
+    return folder.empty() ? p.stem().string() : folder;
+}
+
+const Result& find_metric(const std::vector<Result>& results, const std::string& metric, const std::string& file) {
+    for (const auto& r : results)
+        if (r.metric == metric) return r;
+    std::vector<std::string> names;
+    for (const auto& r : results) names.push_back(r.metric);
+    throw UserError(fmt::format("{}: no metric '{}' (it has: {})", file, metric,
+                                names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, ", "))));
+}
+
+// "METRIC/SERIES", or a bare SERIES name found in exactly one metric of `results`.
+std::pair<std::string, std::string> split_series(const std::string& spec, const std::vector<Result>& results,
+                                                 const std::string& file) {
+    const auto slash = spec.find('/');
+    if (slash != std::string::npos) {
+        if (slash == 0 || slash + 1 == spec.size())
+            throw UserError(fmt::format("--series {}: expected METRIC/SERIES, e.g. pore_size/exclusion_probability", spec));
+        return {spec.substr(0, slash), spec.substr(slash + 1)};
+    }
+    std::vector<std::string> owners, all;
+    for (const auto& r : results)
+        for (const auto& s : r.series) {
+            all.push_back(r.metric + "/" + s.name);
+            if (s.name == spec) owners.push_back(r.metric);
+        }
+    if (owners.size() == 1) return {owners[0], spec};
+    throw UserError(fmt::format("--series {}: {} in {}; give METRIC/SERIES, one of: {}", spec,
+                                owners.empty() ? "no such series" : "ambiguous", file,
+                                all.empty() ? std::string("(none)") : fmt::format("{}", fmt::join(all, ", "))));
+}
+
+int render_slice(const RenderArgs& a) {
+    SliceRequest r;
+    r.packing_path = a.packings.at(0);
+    r.box = a.box;
+    r.axis = a.axis;
+    r.at = a.at;
+    r.thickness = a.thickness;
+    r.color_by = a.color_by;
+    r.style = a.style;
+    r.colormap = a.colormap;
+    r.title = a.title;
+    r.width = a.width != RenderArgs::unset ? a.width : 1024;
+    r.height = a.height != RenderArgs::unset ? a.height : 1024;
+    const std::size_t n = render_slice_png(r, a.output);
+    std::cout << fmt::format("wrote {} ({}x{}, {} particles drawn)\n", a.output, r.width, r.height, n);
+    return 0;
+}
+
+int render_panel(const RenderArgs& a) {
+    const int n = static_cast<int>(a.packings.size());
+    if (!a.titles.empty() && a.titles.size() != a.packings.size())
+        throw UserError(fmt::format("--titles: {} given for {} packings (give one per packing, or none)",
+                                    a.titles.size(), a.packings.size()));
+    const int width = a.width != RenderArgs::unset ? a.width : std::min(max_image_edge, 800 * n);
+    const int height = a.height != RenderArgs::unset ? a.height : 800;
+    check_image_size(width, height);
+    check_png_path(a.output);
+    std::vector<render::PanelItem> items;
+    for (int k = 0; k < n; ++k) {
+        SliceRequest r;
+        r.axis = a.axis;
+        r.at = a.at;
+        r.thickness = a.thickness;
+        r.color_by = a.color_by;
+        r.style = a.style;
+        r.colormap = a.colormap;
+        render::PanelItem item;
+        item.frame = read_frame(a.packings[k], a.box);
+        item.options = slice_options(r, item.frame);
+        item.title = a.titles.empty() ? fs::path(a.packings[k]).filename().string() : a.titles[k];
+        // An empty slab in any panel is an error naming that packing.
+        if (render::particles_in_slab(item.frame, item.options).empty())
+            throw UserError(fmt::format("{}: the slab (axis {}, at {}, {} diameters thick) holds no particle",
+                                        a.packings[k], a.axis, a.at, a.thickness));
+        items.push_back(std::move(item));
+    }
+    OffscreenCanvas canvas(width, height);
+    const auto drawn = render::add_panel(canvas.window(), items);
+    canvas.write_png(a.output);
+    std::size_t total = 0;
+    for (auto d : drawn) total += d;
+    std::cout << fmt::format("wrote {} ({}x{}, {} panels, {} particles drawn)\n", a.output, width, height, n, total);
+    return 0;
+}
+
+int render_plot(const RenderArgs& a) {
+    const int width = a.width != RenderArgs::unset ? a.width : 800, height = a.height != RenderArgs::unset ? a.height : 600;
+    check_image_size(width, height);
+    check_png_path(a.output);
+    std::vector<std::string> files = {a.results};
+    files.insert(files.end(), a.with.begin(), a.with.end());
+    if (!a.labels.empty() && a.labels.size() != files.size())
+        throw UserError(fmt::format("--labels: {} given for {} results files (give one per file, or none)",
+                                    a.labels.size(), files.size()));
+    std::vector<render::Curve> curves;
+    render::ChartOptions options;
+    for (std::size_t k = 0; k < files.size(); ++k) {
+        std::error_code ec;
+        if (!fs::is_regular_file(files[k], ec)) throw UserError(fmt::format("{}: no such results file", files[k]));
+        const std::vector<Result> results = render::read_results(files[k]);
+        const auto [metric, series] = split_series(a.series, results, files[k]);
+        const Result& result = find_metric(results, metric, files[k]);
+        const std::string label = a.labels.empty() ? (files.size() > 1 ? run_label(files[k]) : std::string()) : a.labels[k];
+        auto c = render::curves_for_series(result, series, label, static_cast<int>(k));
+        if (k == 0) options = render::chart_options_for_series(result, series);
+        curves.insert(curves.end(), c.begin(), c.end());
+    }
+    if (!a.title.empty()) options.title = a.title;
+    if (a.log_x) options.log_x = true;
+    if (a.log_y) options.log_y = true;
+    draw_chart_png(curves, options, width, height, a.output);
+    std::cout << fmt::format("wrote {} ({}x{}, {} curves)\n", a.output, width, height, curves.size());
+    return 0;
+}
+
+int render_history(const RenderArgs& a) {
+    const int width = a.width != RenderArgs::unset ? a.width : 800, height = a.height != RenderArgs::unset ? a.height : 600;
+    check_image_size(width, height);
+    check_png_path(a.output);
+    std::string path = a.results;
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) path = (fs::path(path) / "history.csv").string();
+    if (!fs::is_regular_file(path, ec)) throw UserError(fmt::format("{}: no such VEM history file", path));
+    const Result history = render::read_vem_history(path);
+    const auto curves = render::curves_for_series(history, "history", a.labels.empty() ? "" : a.labels[0], 0);
+    render::ChartOptions options = render::chart_options_for_series(history, "history");
+    if (!a.title.empty()) options.title = a.title;
+    draw_chart_png(curves, options, width, height, a.output);
+    std::cout << fmt::format("wrote {} ({}x{}, {} rows)\n", a.output, width, height,
+                             history.series.empty() ? 0 : history.series[0].rows.size());
+    return 0;
+}
+
+void add_size_options(CLI::App* sub, RenderArgs& args, const std::string& defaults) {
+    sub->add_option("--width", args.width, "image width in pixels (default " + defaults + ")");
+    sub->add_option("--height", args.height, "image height in pixels");
+    sub->add_option("-o,--output", args.output, "the PNG file to write")->required();
+    sub->add_option("--title", args.title, "title drawn above the image content");
+}
+
+void add_slab_options(CLI::App* sub, RenderArgs& args) {
+    sub->add_option("--box", args.box, "box edge, in the file's length unit, for plain x y z r files");
+    sub->add_option("--axis", args.axis, "slab normal: x, y or z (default z)");
+    sub->add_option("--at", args.at, "slab centre along the normal, fraction of the box edge in [0, 1] (default 0.5)");
+    sub->add_option("--thickness", args.thickness, "slab thickness in particle diameters d_S (default 3)");
+    sub->add_option("--color-by", args.color_by, "species (default) or radius");
+    sub->add_option("--style", args.style, "spheres (shaded, default) or disks (cross-sections in the slab)");
+    sub->add_option("--colormap", args.colormap, "colour map for --color-by radius: viridis, plasma, coolwarm, gray");
+}
+
+}  // namespace
+
+void draw_chart_png(const std::vector<render::Curve>& curves, const render::ChartOptions& options, int width,
+                    int height, const std::string& png) {
+    check_image_size(width, height);
+    check_png_path(png);
+    OffscreenCanvas canvas(width, height);
+    auto view = vtkSmartPointer<vtkContextView>::New();  // destroyed before the canvas
+    view->SetRenderWindow(canvas.window());
+    render::add_chart(view, curves, options);
+    canvas.write_png(png);
+}
+
+std::size_t render_slice_png(const SliceRequest& r, const std::string& png_path) {
+    check_image_size(r.width, r.height);
+    check_png_path(png_path);
+    return render_slice_png(read_frame(r.packing_path, r.box), r, png_path);
+}
+
+std::size_t render_slice_png(const Frame& frame, const SliceRequest& r, const std::string& png_path) {
+    check_image_size(r.width, r.height);
+    check_png_path(png_path);
+    const render::SliceOptions options = slice_options(r, frame);
+    if (render::particles_in_slab(frame, options).empty())
+        throw UserError(fmt::format("{}: the slab (axis {}, at {}, {} diameters thick) holds no particle",
+                                    r.packing_path, r.axis, r.at, r.thickness));
+    OffscreenCanvas canvas(r.width, r.height);
+    auto renderer = vtkSmartPointer<vtkRenderer>::New();
+    canvas.window()->AddRenderer(renderer);
+    const std::size_t n = render::add_slice(renderer, frame, options);
+    canvas.write_png(png_path);
+    return n;
+}
+
+CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
+    CLI::App* render = app.add_subcommand("render", "draw a slice, panel or chart as a PNG (no display needed)");
+    render->fallthrough();
+    render->require_subcommand(1);
+
+    CLI::App* slice = render->add_subcommand("slice", "a slab of a packing seen along its normal (Fig. 1 of the paper)");
+    slice->fallthrough();
+    slice->add_option("packing", args.packings, "packing file (native, LAMMPS data, extended XYZ, x y z r with --box)")
+        ->required()
+        ->expected(1);
+    add_slab_options(slice, args);
+    add_size_options(slice, args, "1024 x 1024");
+
+    CLI::App* panel = render->add_subcommand("panel", "slices of several packings side by side, with titles");
+    panel->fallthrough();
+    panel->add_option("packings", args.packings, "packing files, one panel each")->required();
+    panel->add_option("--titles", args.titles, "one title per packing (default: the file names)");
+    add_slab_options(panel, args);
+    add_size_options(panel, args, "800 per panel x 800");
+
+    CLI::App* plot = render->add_subcommand("plot", "a chart of one result series, with its fits; several runs on one chart");
+    plot->fallthrough();
+    plot->add_option("results", args.results, "results.json of a run or of packlab analyze")->required();
+    plot->add_option("--series", args.series,
+                     "METRIC/SERIES, e.g. pore_size/exclusion_probability, density_fluctuation/fluctuations, "
+                     "voronoi/histogram")
+        ->required();
+    plot->add_option("--with", args.with, "another results.json drawn on the same chart (repeatable)");
+    plot->add_option("--labels", args.labels, "legend label per results file (default: their folder names)");
+    plot->add_flag("--log-x", args.log_x, "logarithmic x axis");
+    plot->add_flag("--log-y", args.log_y, "logarithmic y axis");
+    add_size_options(plot, args, "800 x 600");
+
+    CLI::App* history = render->add_subcommand("history", "the VEM history: CN and overlap against cycle");
+    history->fallthrough();
+    history->add_option("history", args.results, "DIR/history.csv of a vem run (or DIR)")->required();
+    history->add_option("--labels", args.labels, "legend label");
+    add_size_options(history, args, "800 x 600");
+    return render;
+}
+
+int render_command(CLI::App& render, const RenderArgs& args) {
+    if (render.got_subcommand("slice")) return render_slice(args);
+    if (render.got_subcommand("panel")) return render_panel(args);
+    if (render.got_subcommand("plot")) return render_plot(args);
+    if (render.got_subcommand("history")) return render_history(args);
+    throw UserError("render: give slice, panel, plot or history");
+}
+
+}  // namespace packlab::headless

@@ -1,0 +1,66 @@
+// `packlab render slice|plot|panel|history`: images of packings and results, through the OSMesa
+// backend (no display needed).
+#pragma once
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "packlab/metric.hpp"
+#include "packlab/render/chart.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace packlab::headless {
+
+struct RenderArgs {
+    // shared
+    std::string output;
+    static constexpr int unset = std::numeric_limits<int>::min();
+    int width = unset, height = unset;  // unset = the subcommand's default
+    std::string title;
+    // slice, panel
+    std::vector<std::string> packings;
+    std::vector<std::string> titles;
+    double box = 0.0;
+    std::string axis = "z";
+    double at = 0.5;
+    double thickness = 3.0;
+    std::string color_by = "species";
+    std::string style = "spheres";
+    std::string colormap = "viridis";
+    // plot, history
+    std::string results;
+    std::string series;
+    std::vector<std::string> with;
+    std::vector<std::string> labels;
+    bool log_x = false, log_y = false;
+};
+
+// Adds `render` and its subcommands to `app`; returns the `render` subcommand.
+CLI::App* add_render_command(CLI::App& app, RenderArgs& args);
+
+// Runs the subcommand chosen on `render`. UserError for bad input (before any file is written).
+int render_command(CLI::App& render, const RenderArgs& args);
+
+// The pieces, also used by the run report.
+struct SliceRequest {
+    std::string packing_path;
+    double box = 0.0;
+    std::string axis = "z";
+    double at = 0.5, thickness = 3.0;
+    std::string color_by = "species", style = "spheres", colormap = "viridis", title;
+    int width = 1024, height = 1024;
+};
+// Returns the number of drawn disks/spheres (periodic images included). UserError for bad options,
+// an empty slab, an unreadable packing, a bad size or output path; nothing is written then.
+std::size_t render_slice_png(const SliceRequest& request, const std::string& png_path);
+// The same for a frame in memory (request.packing_path only names it in messages).
+std::size_t render_slice_png(const Frame& frame, const SliceRequest& request, const std::string& png_path);
+
+// A chart of `curves` as a PNG.
+void draw_chart_png(const std::vector<render::Curve>& curves, const render::ChartOptions& options, int width,
+                    int height, const std::string& png_path);
+
+}  // namespace packlab::headless

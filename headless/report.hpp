@@ -1,0 +1,39 @@
+// The run report: after `packlab run`, a slice of the final packing, a chart per metric (and the
+// VEM history) and an index.html tying them to the numbers and the provenance.
+#pragma once
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "packlab/metric.hpp"
+#include "packlab/packing.hpp"
+
+namespace packlab::headless {
+
+struct ReportInput {
+    std::string out_dir;
+    std::string scene_path, scene_name;
+    std::uint64_t seed = 0;            // the scene's, shown when OUT/run.json gives none
+    std::vector<std::string> plugins;  // "id version" of the loaded plugins, when run.json gives none
+    const Packing* packing = nullptr;  // the packing the run made
+    std::vector<Result> results;       // the scene's metrics (may be empty)
+    int slice_size = 1024;             // slice.png edge, pixels
+    int chart_width = 800, chart_height = 600;
+};
+
+// The one series of each known metric that the report plots ("" when the metric has none):
+// pore_size/exclusion_probability, density_fluctuation/fluctuations, voronoi/histogram,
+// coordination/distribution; an unknown metric: its first series.
+std::string report_series(const Result& result);
+
+// Writes OUT/slice.png (when the run made a non-empty packing), OUT/<metric>_<series>.png per metric, OUT/vem_history.png when
+// OUT/history.csv exists, and OUT/index.html (last, atomically). Every image is attempted; the page
+// notes any that failed. Returns the files written. Throws (UserError or another std::exception)
+// after writing what it could when any image failed; the caller's data outputs stay untouched.
+std::vector<std::string> write_run_report(const ReportInput& input, std::ostream& log);
+
+// HTML text with & < > " escaped.
+std::string html_escape(const std::string& text);
+
+}  // namespace packlab::headless

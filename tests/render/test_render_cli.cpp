@@ -1,0 +1,448 @@
+// `packlab render ...` and the run report, end to end through the executable (OSMesa, no DISPLAY):
+// the pixels of a hand-made packing, chart images, determinism and the refusals.
+#include <gtest/gtest.h>
+
+#include <vtkImageData.h>
+#include <vtkPNGReader.h>
+#include <vtkSmartPointer.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "packlab/metric.hpp"
+#include "packlab/packing.hpp"
+#include "packlab/render/slice_view.hpp"
+#include "packlab/render/style.hpp"
+#include "packlab/result_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+const std::string packlab = std::string(PACKLAB_BINARY_DIR) + "/headless/packlab";
+
+fs::path fresh(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("packlab_render_cli_" + std::to_string(::getpid())) / name;
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+// Runs `packlab ARGS` with no DISPLAY, stdout/stderr into DIR; returns the exit code.
+int run(const std::string& args, const fs::path& dir) {
+    const std::string cmd = "env -u DISPLAY " + packlab + " " + args + " > " + (dir / "stdout.txt").string() +
+                            " 2> " + (dir / "stderr.txt").string();
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+struct Image {
+    int width = 0, height = 0;
+    std::vector<unsigned char> rgb;  // row 0 at the BOTTOM (VTK's order)
+    std::array<int, 3> at(int x, int y) const {
+        const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) * 3;
+        return {rgb[i], rgb[i + 1], rgb[i + 2]};
+    }
+};
+
+Image read_png(const fs::path& p) {
+    auto reader = vtkSmartPointer<vtkPNGReader>::New();
+    reader->SetFileName(p.string().c_str());
+    reader->Update();
+    vtkImageData* img = reader->GetOutput();
+    Image out;
+    int dims[3];
+    img->GetDimensions(dims);
+    out.width = dims[0];
+    out.height = dims[1];
+    const int nc = img->GetNumberOfScalarComponents();
+    out.rgb.resize(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height) * 3);
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x) {
+            const auto* px = static_cast<unsigned char*>(img->GetScalarPointer(x, y, 0));
+            for (int c = 0; c < 3; ++c)
+                out.rgb[(static_cast<std::size_t>(y) * static_cast<std::size_t>(out.width) + static_cast<std::size_t>(x)) * 3 + static_cast<std::size_t>(c)] =
+                    px[nc >= 3 ? c : 0];
+        }
+    return out;
+}
+
+std::array<int, 3> to255(const packlab::render::Rgb& c) {
+    return {static_cast<int>(std::lround(255 * c[0])), static_cast<int>(std::lround(255 * c[1])),
+            static_cast<int>(std::lround(255 * c[2]))};
+}
+
+int distance(const std::array<int, 3>& a, const std::array<int, 3>& b) {
+    return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]);
+}
+
+// A 10 x 10 x 10 box (unit: m in the file), radius 0.5 (d_S = 1): the default slab at z = 5 is
+// 3 thick, so a sphere belongs when |z - 5| < 1.5 + 0.5 = 2. Five belong (two species), all far
+// from the in-plane edges (no periodic images); two lie just outside (|z - 5| = 2.05 and 3).
+struct Known {
+    double x, y, z;
+    int species;
+    bool in_slab;
+};
+const std::vector<Known> known = {
+    {2.5, 2.5, 5.0, 0, true},  {7.5, 2.5, 5.5, 1, true}, {2.5, 7.5, 4.5, 1, true}, {7.5, 7.5, 5.0, 0, true},
+    {5.0, 5.0, 6.8, 0, true},  // |w| = 1.8: cuts the slab
+    {5.0, 2.5, 7.05, 1, false},  // |w| = 2.05: just outside
+    {5.0, 7.5, 1.0, 0, false},
+};
+
+packlab::Packing known_packing() {
+    packlab::Packing p;
+    p.box_edge = 10.0;
+    p.species_names = {"alpha", "beta"};
+    std::int64_t id = 1;
+    for (const auto& k : known) p.particles.push_back({id++, k.species, k.x, k.y, k.z, 0.5, 0.0});
+    return p;
+}
+
+// Pixel of world point (u, v) in a W x H slice image (row 0 at the bottom), per slice_rect.
+std::pair<int, int> pixel_of(const packlab::render::SliceRect& r, int w, int h, double u, double v) {
+    const double px = (u - r.u_min) / (r.u_max - r.u_min) * w - 0.5;
+    const double py = (v - r.v_min) / (r.v_max - r.v_min) * h - 0.5;
+    return {static_cast<int>(std::lround(px)), static_cast<int>(std::lround(py))};
+}
+
+// Connected regions (4-neighbour) of non-background pixels inside [x0, x1) x [y0, y1).
+int count_blobs(const Image& img, int x0, int y0, int x1, int y1, const std::array<int, 3>& background) {
+    std::vector<char> seen(static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height), 0);
+    auto idx = [&](int x, int y) { return static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) + static_cast<std::size_t>(x); };
+    auto fg = [&](int x, int y) { return distance(img.at(x, y), background) > 30; };
+    int blobs = 0;
+    std::vector<std::pair<int, int>> stack;
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+            if (seen[idx(x, y)] || !fg(x, y)) continue;
+            ++blobs;
+            stack.push_back({x, y});
+            seen[idx(x, y)] = 1;
+            while (!stack.empty()) {
+                auto [cx, cy] = stack.back();
+                stack.pop_back();
+                const int nx[4] = {cx + 1, cx - 1, cx, cx}, ny[4] = {cy, cy, cy + 1, cy - 1};
+                for (int k = 0; k < 4; ++k) {
+                    if (nx[k] < x0 || nx[k] >= x1 || ny[k] < y0 || ny[k] >= y1) continue;
+                    if (seen[idx(nx[k], ny[k])] || !fg(nx[k], ny[k])) continue;
+                    seen[idx(nx[k], ny[k])] = 1;
+                    stack.push_back({nx[k], ny[k]});
+                }
+            }
+        }
+    return blobs;
+}
+
+void check_slice_pixels(const std::string& style) {
+    SCOPED_TRACE(style);
+    const fs::path dir = fresh("slice_" + style);
+    packlab::write_packing((dir / "known.packing").string(), known_packing());
+    const int W = 640, H = 480;
+    ASSERT_EQ(run(fmt::format("render slice {} --style {} --width {} --height {} -o {}", (dir / "known.packing").string(),
+                              style, W, H, (dir / "slice.png").string()),
+                  dir),
+              0)
+        << slurp(dir / "stderr.txt");
+    const Image img = read_png(dir / "slice.png");
+    ASSERT_EQ(img.width, W);
+    ASSERT_EQ(img.height, H);
+
+    const packlab::Frame frame = packlab::frame_from_packing(known_packing());
+    packlab::render::SliceOptions o;
+    o.style = style == "disks" ? packlab::render::SliceOptions::Style::disks : packlab::render::SliceOptions::Style::spheres;
+    const auto members = packlab::render::particles_in_slab(frame, o);
+    ASSERT_EQ(members.size(), 5u);  // no periodic images in this layout
+    const auto rect = packlab::render::slice_rect(frame, o, static_cast<double>(W) / H);
+    const auto bg = to255(packlab::render::background_color());
+
+    for (const auto& k : known) {
+        const auto [px, py] = pixel_of(rect, W, H, k.x, k.y);
+        const auto c = img.at(px, py);
+        if (k.in_slab) {
+            EXPECT_LE(distance(c, to255(packlab::render::palette_color(k.species))), 12)
+                << "particle at " << k.x << "," << k.y << " species " << k.species << ": " << c[0] << " " << c[1] << " " << c[2];
+        } else {
+            EXPECT_EQ(c, bg) << "particle outside the slab drawn at " << k.x << "," << k.y;
+        }
+    }
+    // Gaps: between the particles the background shows.
+    for (const auto& [u, v] : std::vector<std::pair<double, double>>{{1.0, 5.0}, {3.75, 5.0}, {9.0, 9.0}, {6.25, 2.5}}) {
+        const auto [px, py] = pixel_of(rect, W, H, u, v);
+        EXPECT_EQ(img.at(px, py), bg) << "gap at " << u << "," << v;
+    }
+    // As many separate disks inside the box face as particles in the slab (the outline excluded).
+    const auto [x0, y0] = pixel_of(rect, W, H, 0.2, 0.2);
+    const auto [x1, y1] = pixel_of(rect, W, H, 9.8, 9.8);
+    EXPECT_EQ(count_blobs(img, x0, y0, x1, y1, bg), static_cast<int>(members.size()));
+
+    // Twice: the same bytes.
+    ASSERT_EQ(run(fmt::format("render slice {} --style {} --width {} --height {} -o {}", (dir / "known.packing").string(),
+                              style, W, H, (dir / "again.png").string()),
+                  dir),
+              0);
+    EXPECT_EQ(slurp(dir / "slice.png"), slurp(dir / "again.png"));
+}
+
+// A results.json with one pore_size-like series P(r) and its erfc fit.
+void write_known_results(const fs::path& dir, double b) {
+    packlab::Result r;
+    r.metric = "pore_size";
+    r.scalars.push_back({"a", 0.3, 0.01, "r_S", "width"});
+    r.scalars.push_back({"b", b, 0.01, "r_S", "centre"});
+    packlab::ResultSeries s;
+    s.name = "exclusion_probability";
+    s.columns = {"r_over_rS", "P", "P_error"};
+    packlab::ResultFit f;
+    f.name = "erfc";
+    f.series = s.name;
+    f.x_column = "r_over_rS";
+    f.y_column = "P";
+    f.model = "1 - erf((x - b) / (a sqrt 2))";
+    f.parameter_names = {"a", "b"};
+    f.parameters = {0.3, b};
+    f.errors = {0.01, 0.01};
+    f.r2 = 0.999;
+    for (int i = 0; i <= 20; ++i) {
+        const double x = 0.1 * i;
+        const double p = std::erfc((x - b) / (0.3 * std::sqrt(2.0)));
+        s.rows.push_back({x, p, 0.01});
+        f.curve.push_back(p);
+    }
+    r.series.push_back(s);
+    r.fits.push_back(f);
+    packlab::write_results(dir.string(), {r});
+}
+
+std::size_t pixels_near(const Image& img, const std::array<int, 3>& colour, int tolerance) {
+    std::size_t n = 0;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x)
+            if (distance(img.at(x, y), colour) <= tolerance) ++n;
+    return n;
+}
+
+}  // namespace
+
+TEST(RenderCli, SliceDisksShowSpeciesColoursAtCentresAndOnlyTheSlab) { check_slice_pixels("disks"); }
+TEST(RenderCli, SliceSpheresShowSpeciesColoursAtCentresAndOnlyTheSlab) { check_slice_pixels("spheres"); }
+
+TEST(RenderCli, SliceOfPlainColumnsNeedsTheBox) {
+    const fs::path dir = fresh("xyzr");
+    packlab::write_packing((dir / "known.xyzr").string(), known_packing());
+    ASSERT_EQ(run(fmt::format("render slice {} --box 10 --width 200 --height 100 -o {}", (dir / "known.xyzr").string(),
+                              (dir / "s.png").string()),
+                  dir),
+              0)
+        << slurp(dir / "stderr.txt");
+    const Image img = read_png(dir / "s.png");
+    EXPECT_EQ(img.width, 200);
+    EXPECT_EQ(img.height, 100);
+}
+
+TEST(RenderCli, PlotOfAKnownSeriesHasCurvePixelsAndTheAskedSize) {
+    const fs::path dir = fresh("plot");
+    fs::create_directories(dir / "runA");
+    fs::create_directories(dir / "runB");
+    write_known_results(dir / "runA", 0.8);
+    write_known_results(dir / "runB", 1.2);
+    ASSERT_EQ(run(fmt::format("render plot {} --series pore_size/exclusion_probability --width 700 --height 500 -o {}",
+                              (dir / "runA" / "results.json").string(), (dir / "one.png").string()),
+                  dir),
+              0)
+        << slurp(dir / "stderr.txt");
+    const Image one = read_png(dir / "one.png");
+    EXPECT_EQ(one.width, 700);
+    EXPECT_EQ(one.height, 500);
+    const auto c0 = to255(packlab::render::palette_color(0)), c1 = to255(packlab::render::palette_color(1));
+    EXPECT_GT(pixels_near(one, c0, 30), 200u) << "no pixels of the first run's colour";
+    EXPECT_LT(pixels_near(one, c1, 30), 20u);
+
+    ASSERT_EQ(run(fmt::format("render plot {} --series exclusion_probability --with {} -o {}",
+                              (dir / "runA" / "results.json").string(), (dir / "runB" / "results.json").string(),
+                              (dir / "two.png").string()),
+                  dir),
+              0)
+        << slurp(dir / "stderr.txt");
+    const Image two = read_png(dir / "two.png");
+    EXPECT_EQ(two.width, 800);  // the default size
+    EXPECT_EQ(two.height, 600);
+    EXPECT_GT(pixels_near(two, c0, 30), 200u);
+    EXPECT_GT(pixels_near(two, c1, 30), 200u) << "the second run is not on the chart";
+
+    ASSERT_EQ(run(fmt::format("render plot {} --series exclusion_probability --with {} -o {}",
+                              (dir / "runA" / "results.json").string(), (dir / "runB" / "results.json").string(),
+                              (dir / "two_again.png").string()),
+                  dir),
+              0);
+    EXPECT_EQ(slurp(dir / "two.png"), slurp(dir / "two_again.png"));
+}
+
+TEST(RenderCli, HistoryChart) {
+    const fs::path dir = fresh("history");
+    std::ofstream(dir / "history.csv")
+        << "stage,index,void_radius_rS,void_radius_m,cn,mean_overlap,max_overlap,strain_energy_J,kinetic_energy_J,"
+           "steps,time_step_s,wall_s\n"
+           "blowup,1,0.1,2.5e-08,0.5,0.001,0.002,1e-15,1e-14,5000,3e-12,1.0\n"
+           "blowup,2,0.2,5e-08,1.5,0.002,0.004,1e-15,1e-14,10000,3e-12,2.0\n"
+           "cycle,1,0.5,1.25e-07,3.0,0.005,0.01,1e-15,1e-14,15000,3e-12,3.0\n"
+           "cycle,2,0.8,2e-07,4.2,0.008,0.02,1e-15,1e-14,20000,3e-12,4.0\n";
+    ASSERT_EQ(run(fmt::format("render history {} -o {}", (dir / "history.csv").string(), (dir / "h.png").string()), dir), 0)
+        << slurp(dir / "stderr.txt");
+    const Image img = read_png(dir / "h.png");
+    EXPECT_EQ(img.width, 800);
+    EXPECT_EQ(img.height, 600);
+}
+
+TEST(RenderCli, PanelOfTwo) {
+    const fs::path dir = fresh("panel");
+    packlab::write_packing((dir / "a.packing").string(), known_packing());
+    packlab::write_packing((dir / "b.packing").string(), known_packing());
+    ASSERT_EQ(run(fmt::format("render panel {} {} --titles A B --width 600 --height 300 -o {}", (dir / "a.packing").string(),
+                              (dir / "b.packing").string(), (dir / "p.png").string()),
+                  dir),
+              0)
+        << slurp(dir / "stderr.txt");
+    const Image img = read_png(dir / "p.png");
+    EXPECT_EQ(img.width, 600);
+    EXPECT_EQ(img.height, 300);
+}
+
+// One line on stderr naming the problem, exit 2, and no file at -o.
+void expect_refusal(const std::string& args, const fs::path& dir, const fs::path& out, const std::string& needle) {
+    SCOPED_TRACE(args);
+    fs::remove(out);
+    EXPECT_EQ(run(args, dir), 2);
+    const std::string err = slurp(dir / "stderr.txt");
+    EXPECT_EQ(err.rfind("packlab: error: ", 0), 0u) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_NE(err.find(needle), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(out));
+    for (const auto& e : fs::directory_iterator(dir))
+        EXPECT_EQ(e.path().extension().string().find("tmp"), std::string::npos) << "left behind: " << e.path();
+}
+
+TEST(RenderCli, BadInputIsOneLineExitTwoAndNoFile) {
+    const fs::path dir = fresh("refusals");
+    const std::string packing = (dir / "known.packing").string();
+    packlab::write_packing(packing, known_packing());
+    write_known_results(dir, 1.0);
+    const fs::path out = dir / "out.png";
+    const std::string o = " -o " + out.string();
+    expect_refusal("render slice " + packing + " --width 100000 --height 100000" + o, dir, out, "too large");
+    expect_refusal("render slice " + packing + " --width 9000" + o, dir, out, "too large");
+    expect_refusal("render slice " + packing + " --width 0" + o, dir, out, "image size");
+    expect_refusal("render slice " + packing + " --at 0.3 --thickness 0.5" + o, dir, out, "holds no particle");
+    expect_refusal("render slice " + (dir / "missing.packing").string() + o, dir, out, "missing.packing");
+    expect_refusal("render slice " + packing + " --axis w" + o, dir, out, "--axis");
+    expect_refusal("render slice " + packing + " --style cubes" + o, dir, out, "--style");
+    expect_refusal("render slice " + packing + " -o " + (dir / "nofolder" / "x.png").string(), dir,
+                   dir / "nofolder" / "x.png", "does not exist");
+    expect_refusal("render plot " + (dir / "missing" / "results.json").string() + " --series pore_size/exclusion_probability" + o,
+                   dir, out, "results.json");
+    expect_refusal("render plot " + (dir / "results.json").string() + " --series pore_size/nonsense" + o, dir, out,
+                   "nonsense");
+    expect_refusal("render plot " + (dir / "results.json").string() + " --series voronoi/histogram" + o, dir, out,
+                   "voronoi");
+    expect_refusal("render plot " + (dir / "results.json").string() + " --series exclusion_probability --width 20000" + o,
+                   dir, out, "too large");
+    expect_refusal("render history " + (dir / "history.csv").string() + o, dir, out, "history.csv");
+    expect_refusal("render panel " + packing + " " + packing + " --titles onlyone" + o, dir, out, "--titles");
+}
+
+TEST(RenderCli, NoDisplayAnywhere) {
+    // The render suite must pass with no X server: the tests' own environment has no DISPLAY
+    // (ctest removes it), and every packlab call above runs under env -u DISPLAY.
+    EXPECT_EQ(std::getenv("DISPLAY"), nullptr);
+}
+
+const char* const tiny_scene = R"([scene]
+name = "tiny"
+seed = 3
+
+[box]
+volume_fraction = 0.3
+
+[[species]]
+name = "structural"
+radius = 2.5e-7
+density = 3690.0
+normal_stiffness = 1e3
+shear_stiffness = 1e-2
+count = 300
+
+[[contact]]
+between = ["structural", "structural"]
+friction = 0.0
+
+[damping]
+local = 0.7
+
+[start]
+radius_scale = 0.9
+
+[relax]
+steps = 300
+
+[output]
+formats = ["native"]
+
+[[metric]]
+name = "coordination"
+
+[[metric]]
+name = "pore_size"
+samples = 20000
+)";
+
+TEST(RenderCli, RunLeavesAReportWithSliceChartsAndIndex) {
+    const fs::path dir = fresh("report");
+    std::ofstream(dir / "tiny.toml") << tiny_scene;
+    const fs::path out = dir / "out";
+    ASSERT_EQ(run("run " + (dir / "tiny.toml").string() + " -o " + out.string(), dir), 0) << slurp(dir / "stderr.txt");
+    for (const char* f : {"results.json", "slice.png", "pore_size_exclusion_probability.png",
+                          "coordination_distribution.png", "index.html"})
+        EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << slurp(dir / "stdout.txt");
+    const Image slice = read_png(out / "slice.png");
+    EXPECT_EQ(slice.width, 1024);
+    EXPECT_EQ(slice.height, 1024);
+    const std::string html = slurp(out / "index.html");
+    EXPECT_NE(html.find("<img src=\"slice.png\""), std::string::npos);
+    EXPECT_NE(html.find("<img src=\"pore_size_exclusion_probability.png\""), std::string::npos);
+    EXPECT_NE(html.find("tiny"), std::string::npos);
+    EXPECT_NE(html.find("&plusmn;"), std::string::npos) << "numbers with uncertainties";
+    EXPECT_NE(html.find("0.1.0"), std::string::npos) << "the version in the provenance";
+    EXPECT_EQ(html.find("could not be drawn"), std::string::npos);
+}
+
+TEST(RenderCli, AReportThatCannotBeDrawnIsExitThreeAfterTheData) {
+    const fs::path dir = fresh("report_fails");
+    std::ofstream(dir / "tiny.toml") << tiny_scene;
+    const fs::path out = dir / "out";
+    fs::create_directories(out / "slice.png");  // a folder where the image should go
+    EXPECT_EQ(run("run " + (dir / "tiny.toml").string() + " -o " + out.string(), dir), 3);
+    const std::string err = slurp(dir / "stderr.txt");
+    EXPECT_NE(err.find("the run report could not be written"), std::string::npos) << err;
+    EXPECT_NE(err.find("data outputs"), std::string::npos) << err;
+    // The data are complete, the other images drawn, and the page says what is missing.
+    EXPECT_TRUE(fs::exists(out / "results.json"));
+    EXPECT_TRUE(fs::exists(out / "packing.packing"));
+    EXPECT_TRUE(fs::exists(out / "pore_size_exclusion_probability.png"));
+    EXPECT_NE(slurp(out / "index.html").find("could not be drawn"), std::string::npos);
+}

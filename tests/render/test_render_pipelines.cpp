@@ -1,0 +1,456 @@
+// core/render pipelines without a GL context: slab geometry, fit models, curves from results,
+// results.json round trip, VEM history.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <unistd.h>
+
+#include "packlab/error.hpp"
+#include "packlab/render/chart.hpp"
+#include "packlab/render/results_reader.hpp"
+#include "packlab/render/slice_view.hpp"
+#include "packlab/render/style.hpp"
+#include "packlab/result_io.hpp"
+
+namespace fs = std::filesystem;
+using namespace packlab;
+using namespace packlab::render;
+
+namespace {
+
+constexpr double um = 1e-6;
+
+// L = 10 um, r = 0.5 um (d_S = 1 um). Slab z = 5 um, 3 d_S thick: members have |z - 5| < 1.5 + 0.5.
+Frame hand_made() {
+    Frame f;
+    f.box_edge = 10 * um;
+    f.reference_radius = 0.5 * um;
+    auto add = [&](double x, double y, double z, int s = 0) {
+        f.x.push_back(x * um), f.y.push_back(y * um), f.z.push_back(z * um);
+        f.radius.push_back(0.5 * um);
+        f.species.push_back(s);
+        f.id.push_back(static_cast<std::int64_t>(f.id.size()));
+    };
+    add(5, 5, 5);          // 0: centre of the slab
+    add(5, 2, 7.1);        // 1: just outside (|w| = 2.1 > 2)
+    add(5, 8, 6.9);        // 2: cuts the slab (|w| = 1.9)
+    add(0.2, 5, 5);        // 3: near u = 0: also drawn at u = 10.2
+    add(9.9, 9.8, 4.5, 1); // 4: near a corner: four entries
+    add(2, 2, 0.3);        // 5: far from the slab at z = 5
+    f.species_names = {"S", "T"};
+    return f;
+}
+
+std::multiset<std::size_t> indices(const std::vector<SlabParticle>& s) {
+    std::multiset<std::size_t> out;
+    for (const auto& p : s) out.insert(p.index);
+    return out;
+}
+
+fs::path temp_dir(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("packlab_render_test_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+Result pore_size_result() {
+    Result r;
+    r.metric = "pore_size";
+    r.scalars = {{"a", 0.4567, 0.012, "r_S", ""}, {"b", 1.234, 0.05, "r_S", ""}, {"samples", 1000, 0, "1", ""}};
+    ResultSeries s;
+    s.name = "exclusion_probability";
+    s.columns = {"r_over_rS", "P", "P_error"};
+    for (int k = 0; k <= 20; ++k) {
+        const double x = 0.1 * k;
+        s.rows.push_back({x, 1.0 - std::erf((x - 1.234) / (0.4567 * std::sqrt(2.0))), 0.01});
+    }
+    r.series.push_back(s);
+    ResultFit f;
+    f.name = "erfc";
+    f.series = "exclusion_probability";
+    f.x_column = "r_over_rS";
+    f.y_column = "P";
+    f.model = "1 - erf((x - b) / (a sqrt 2))";
+    f.parameter_names = {"a", "b"};
+    f.parameters = {0.4567, 1.234};
+    f.errors = {0.012, 0.05};
+    f.r2 = 0.9987;
+    for (const auto& row : s.rows) f.curve.push_back(row[1]);
+    r.fits.push_back(f);
+    r.warnings.push_back("a warning");
+    return r;
+}
+
+Result voronoi_result() {
+    Result r;
+    r.metric = "voronoi";
+    r.scalars = {{"k", 5.5, 0.2, "1", ""}};
+    ResultSeries s;
+    s.name = "histogram";
+    s.columns = {"nu_center", "density", "count"};
+    for (int k = 0; k < 10; ++k) s.rows.push_back({0.1 + 0.3 * k, 0.05 * k, double(k)});
+    r.series.push_back(s);
+    ResultFit f;
+    f.name = "k_gamma";
+    f.series = "histogram";
+    f.model = "k^k / Gamma(k) * nu^(k-1) * exp(-k * nu)";
+    f.parameter_names = {"k"};
+    f.parameters = {5.5};
+    f.errors = {0.2};
+    f.r2 = 0.95;
+    r.fits.push_back(f);
+    return r;
+}
+
+}  // namespace
+
+TEST(SliceGeometry, SlabMembersAndPeriodicImages) {
+    const Frame f = hand_made();
+    SliceOptions o;  // z, at 0.5, 3 d_S
+    const auto slab = particles_in_slab(f, o);
+    const auto idx = indices(slab);
+    EXPECT_EQ(slab.size(), 8u);
+    EXPECT_EQ(idx.count(0), 1u);
+    EXPECT_EQ(idx.count(1), 0u) << "a particle just outside the slab is absent";
+    EXPECT_EQ(idx.count(2), 1u) << "a particle cutting the slab is drawn";
+    EXPECT_EQ(idx.count(3), 2u) << "near an in-plane edge: the particle and its periodic image";
+    EXPECT_EQ(idx.count(4), 4u) << "near a corner: four images";
+    EXPECT_EQ(idx.count(5), 0u);
+    std::set<double> us3;
+    for (const auto& p : slab) {
+        EXPECT_DOUBLE_EQ(p.radius, 0.5 * um);  // spheres: full radius
+        if (p.index == 3) us3.insert(p.u);
+        if (p.index == 0) {
+            EXPECT_DOUBLE_EQ(p.u, 5 * um);
+            EXPECT_DOUBLE_EQ(p.v, 5 * um);
+            EXPECT_NEAR(p.w, 0.0, 1e-15);
+        }
+        if (p.index == 2) {
+            EXPECT_NEAR(p.w, 1.9 * um, 1e-12);
+        }
+        // Every drawn disk reaches into the box face.
+        EXPECT_GT(p.u + p.radius, 0.0);
+        EXPECT_LT(p.u - p.radius, f.box_edge);
+        EXPECT_GT(p.v + p.radius, 0.0);
+        EXPECT_LT(p.v - p.radius, f.box_edge);
+    }
+    ASSERT_EQ(us3.size(), 2u);
+    EXPECT_NEAR(*us3.begin(), 0.2 * um, 1e-15);
+    EXPECT_NEAR(*us3.rbegin(), 10.2 * um, 1e-15);
+}
+
+TEST(SliceGeometry, DisksAreCrossSections) {
+    const Frame f = hand_made();
+    SliceOptions o;
+    o.style = SliceOptions::Style::disks;
+    const auto slab = particles_in_slab(f, o);
+    EXPECT_EQ(slab.size(), 8u);
+    for (const auto& p : slab) {
+        if (p.index == 2) EXPECT_NEAR(p.radius, std::sqrt(0.25 - 0.16) * um, 1e-12);  // |w| - t/2 = 0.4 um
+        else EXPECT_DOUBLE_EQ(p.radius, 0.5 * um);
+    }
+}
+
+TEST(SliceGeometry, ThinSlabAxesAndPeriodicNormal) {
+    const Frame f = hand_made();
+    SliceOptions o;
+    o.thickness = 0.2;  // |w| < 0.1 + 0.5 um
+    EXPECT_EQ(indices(particles_in_slab(f, o)), (std::multiset<std::size_t>{0, 3, 3, 4, 4, 4, 4}));
+    // Slab around z = 0.2 um: the periodic normal brings in z = 0.3 only (|w| = 0.1), and z = 9.9 would too.
+    o.thickness = 1.0;
+    o.at = 0.02;
+    EXPECT_EQ(indices(particles_in_slab(f, o)), (std::multiset<std::size_t>{5}));
+    Frame g = f;
+    g.z[5] = 9.9 * um;  // w = 9.7 um - L = -0.3 um
+    EXPECT_EQ(indices(particles_in_slab(g, o)), (std::multiset<std::size_t>{5}));
+    // Normal x: u = y, v = z.
+    o = SliceOptions{};
+    o.axis = 0;
+    o.at = 0.99;  // x = 9.9 um: particle 4 (and particle 3 at x = 0.2 across the periodic boundary)
+    o.thickness = 1.0;
+    const auto slab = particles_in_slab(f, o);
+    EXPECT_EQ(indices(slab), (std::multiset<std::size_t>{3, 4, 4}));  // 4: u = y = 9.8 near the right edge
+    for (const auto& p : slab)
+        if (p.index == 3) {
+            EXPECT_DOUBLE_EQ(p.u, 5 * um);
+            EXPECT_DOUBLE_EQ(p.v, 5 * um);
+        }
+}
+
+TEST(SliceGeometry, InvalidOptionsAreUserErrors) {
+    const Frame f = hand_made();
+    SliceOptions o;
+    o.axis = 3;
+    EXPECT_THROW(particles_in_slab(f, o), UserError);
+    o = {};
+    o.at = 1.5;
+    EXPECT_THROW(particles_in_slab(f, o), UserError);
+    o = {};
+    o.thickness = 0;
+    EXPECT_THROW(particles_in_slab(f, o), UserError);
+    o = {};
+    o.color_by = "voronoi_volume";
+    o.values = {1, 2};
+    EXPECT_THROW(particles_in_slab(f, o), UserError);
+    o.values.assign(f.size(), 1.0);
+    o.colormap = "rainbowish";
+    EXPECT_THROW(particles_in_slab(f, o), UserError);
+    o.colormap = "plasma";
+    EXPECT_NO_THROW(particles_in_slab(f, o));
+}
+
+TEST(SliceGeometry, RectFramesTheBoxFaceAtTheAspect) {
+    const Frame f = hand_made();
+    SliceOptions o;
+    for (double aspect : {1.0, 2.0, 0.5}) {
+        const SliceRect r = slice_rect(f, o, aspect);
+        EXPECT_LT(r.u_min, 0.0);
+        EXPECT_GT(r.u_max, f.box_edge);
+        EXPECT_LT(r.v_min, 0.0);
+        EXPECT_GT(r.v_max, f.box_edge);
+        EXPECT_NEAR((r.u_max - r.u_min) / (r.v_max - r.v_min), aspect, 1e-12);
+    }
+}
+
+TEST(Style, LengthsColoursAndMaps) {
+    EXPECT_EQ(format_length(2.5e-6), "2.5 um");
+    EXPECT_EQ(format_length(1.2e-3), "1.2 mm");
+    EXPECT_EQ(format_length(3.0), "3 m");
+    EXPECT_EQ(format_length(5e-9), "5 nm");
+    EXPECT_NE(palette_color(0), palette_color(1));
+    EXPECT_EQ(palette_color(0), palette_color(10));
+    for (const auto& m : colormap_names()) {
+        const Rgb a = colormap_color(m, 0.0), b = colormap_color(m, 1.0);
+        EXPECT_NE(a, b) << m;
+        EXPECT_EQ(colormap_color(m, -3.0), a);
+    }
+    EXPECT_THROW(colormap_color("nope", 0.5), UserError);
+}
+
+TEST(Fits, EvaluateMatchesTheFormulas) {
+    ResultFit e;
+    e.name = "erfc";
+    e.parameter_names = {"a", "b"};
+    e.parameters = {0.3, 1.7};
+    const std::vector<double> x = {0.0, 0.5, 1.7, 2.5, 4.0};
+    const auto y = evaluate_fit(e, x);
+    ASSERT_EQ(y.size(), x.size());
+    for (std::size_t i = 0; i < x.size(); ++i)
+        EXPECT_NEAR(y[i], 1.0 - std::erf((x[i] - 1.7) / (0.3 * std::sqrt(2.0))), 1e-14);
+    EXPECT_NEAR(y[2], 1.0, 1e-15);
+
+    ResultFit k;
+    k.name = "k_gamma";
+    k.parameter_names = {"k"};
+    k.parameters = {4.5};
+    const auto p = evaluate_fit(k, {-1.0, 0.0, 0.3, 1.0, 2.2});
+    ASSERT_EQ(p.size(), 5u);
+    EXPECT_EQ(p[0], 0.0);
+    EXPECT_EQ(p[1], 0.0);
+    for (double v : {0.3, 1.0, 2.2}) {
+        const double direct = std::pow(4.5, 4.5) / std::tgamma(4.5) * std::pow(v, 3.5) * std::exp(-4.5 * v);
+        const std::size_t i = v == 0.3 ? 2 : v == 1.0 ? 3 : 4;
+        EXPECT_NEAR(p[i], direct, 1e-12 * direct);
+    }
+    // Recognised from the model text alone; unknown models give nothing.
+    ResultFit m;
+    m.name = "mine";
+    m.model = "1 - erf((x - b) / (a sqrt 2))";
+    m.parameter_names = {"a", "b"};
+    m.parameters = {0.3, 1.7};
+    EXPECT_EQ(evaluate_fit(m, x), y);
+    m.model = "a exp(-x / b)";
+    EXPECT_TRUE(evaluate_fit(m, x).empty());
+    ResultFit missing;
+    missing.name = "erfc";
+    EXPECT_TRUE(evaluate_fit(missing, x).empty());
+}
+
+TEST(Curves, SeriesDataAndFitsWithParametersInTheLegend) {
+    const Result r = pore_size_result();
+    const auto curves = curves_for_series(r, "exclusion_probability", "VEM run", 2);
+    ASSERT_EQ(curves.size(), 2u);
+    EXPECT_EQ(curves[0].label, "VEM run");
+    EXPECT_TRUE(curves[0].points);
+    EXPECT_FALSE(curves[0].line);
+    EXPECT_EQ(curves[0].x.size(), 21u);
+    EXPECT_DOUBLE_EQ(curves[0].x[3], 0.3);
+    EXPECT_DOUBLE_EQ(curves[0].y[3], r.series[0].rows[3][1]);
+    const Curve& fit = curves[1];
+    EXPECT_TRUE(fit.line);
+    EXPECT_FALSE(fit.points);
+    EXPECT_EQ(fit.color, 2);
+    EXPECT_EQ(curves[0].color, 2);
+    EXPECT_NE(fit.label.find("erfc"), std::string::npos) << fit.label;
+    EXPECT_NE(fit.label.find("a = 0.4567 +- 0.012"), std::string::npos) << fit.label;
+    EXPECT_NE(fit.label.find("b = 1.234 +- 0.05"), std::string::npos) << fit.label;
+    EXPECT_NE(fit.label.find("R^2 = 0.9987"), std::string::npos) << fit.label;
+    ASSERT_EQ(fit.x.size(), 200u);
+    EXPECT_DOUBLE_EQ(fit.x.front(), 0.0);
+    EXPECT_DOUBLE_EQ(fit.x.back(), 2.0);
+    for (std::size_t i = 0; i < fit.x.size(); ++i)
+        EXPECT_NEAR(fit.y[i], 1.0 - std::erf((fit.x[i] - 1.234) / (0.4567 * std::sqrt(2.0))), 1e-12);
+
+    const ChartOptions o = chart_options_for_series(r, "exclusion_probability");
+    EXPECT_EQ(o.x_label, "r / r_S");
+    EXPECT_EQ(o.y_label, "P(r_P > r)");
+    EXPECT_THROW(curves_for_series(r, "nope", ""), UserError);
+
+    // Default label: the metric. Unknown fit model: the stored curve when it matches the rows.
+    Result u = r;
+    u.fits[0].name = "custom";
+    u.fits[0].model = "something else";
+    const auto cu = curves_for_series(u, "exclusion_probability");
+    ASSERT_EQ(cu.size(), 2u);
+    EXPECT_EQ(cu[0].label, "pore_size");
+    EXPECT_EQ(cu[1].y, u.fits[0].curve);
+    u.fits[0].curve.clear();
+    EXPECT_EQ(curves_for_series(u, "exclusion_probability").size(), 1u) << "unknown model, no curve: data only";
+}
+
+TEST(Curves, KGammaAndGenericSeries) {
+    const auto curves = curves_for_series(voronoi_result(), "histogram", "ref");
+    ASSERT_EQ(curves.size(), 2u);
+    EXPECT_EQ(curves[0].y[2], 0.1);
+    EXPECT_NE(curves[1].label.find("k = 5.5 +- 0.2"), std::string::npos) << curves[1].label;
+
+    Result g;
+    g.metric = "mine";
+    g.series.push_back({"s", {"t", "a", "a_error", "b"}, {{0, 1, 0.1, 2}, {1, 3, 0.1, 4}}, ""});
+    const auto gc = curves_for_series(g, "s", "run");
+    ASSERT_EQ(gc.size(), 2u);
+    EXPECT_EQ(gc[0].label, "run a");
+    EXPECT_EQ(gc[1].y, (std::vector<double>{2, 4}));
+    EXPECT_EQ(chart_options_for_series(g, "s").x_label, "t");
+}
+
+TEST(Results, RoundTripThroughWriteResults) {
+    const fs::path dir = temp_dir("roundtrip");
+    Result d;  // a metric whose name is a prefix of another's: its CSVs must not mix
+    d.metric = "density";
+    d.scalars = {{"rho", 2.5, 0.0, "1", ""}};
+    d.series.push_back({"x", {"q", "w"}, {{1, 2}}, ""});
+    Result df;
+    df.metric = "density_fluctuation";
+    df.scalars = {{"I_df", 0.12, 0.01, "1", ""}};
+    df.series.push_back({"fluctuations", {"n_c", "spacing_over_dS", "sigma_over_E", "poisson_sigma_over_E"},
+                         {{2, 0.5, 0.3, 0.2}, {4, 0.25, 0.6, 0.4}}, ""});
+    const std::vector<Result> in = {pore_size_result(), voronoi_result(), d, df};
+    write_results(dir.string(), in, "{\"scene\": \"quick.toml\"}");
+
+    const auto out = read_results((dir / "results.json").string());
+    ASSERT_EQ(out.size(), in.size());
+    for (std::size_t m = 0; m < in.size(); ++m) {
+        SCOPED_TRACE(in[m].metric);
+        EXPECT_EQ(out[m].metric, in[m].metric);
+        ASSERT_EQ(out[m].scalars.size(), in[m].scalars.size());
+        for (std::size_t s = 0; s < in[m].scalars.size(); ++s) {
+            EXPECT_EQ(out[m].scalars[s].name, in[m].scalars[s].name);
+            EXPECT_DOUBLE_EQ(out[m].scalars[s].value, in[m].scalars[s].value);
+            EXPECT_DOUBLE_EQ(out[m].scalars[s].error, in[m].scalars[s].error);
+            EXPECT_EQ(out[m].scalars[s].unit, in[m].scalars[s].unit);
+        }
+        ASSERT_EQ(out[m].series.size(), in[m].series.size());
+        for (std::size_t s = 0; s < in[m].series.size(); ++s) {
+            EXPECT_EQ(out[m].series[s].name, in[m].series[s].name);
+            EXPECT_EQ(out[m].series[s].columns, in[m].series[s].columns);
+            ASSERT_EQ(out[m].series[s].rows.size(), in[m].series[s].rows.size());
+            for (std::size_t k = 0; k < in[m].series[s].rows.size(); ++k)
+                for (std::size_t c = 0; c < in[m].series[s].columns.size(); ++c)
+                    EXPECT_DOUBLE_EQ(out[m].series[s].rows[k][c], in[m].series[s].rows[k][c]);
+        }
+        ASSERT_EQ(out[m].fits.size(), in[m].fits.size());
+        for (std::size_t k = 0; k < in[m].fits.size(); ++k) {
+            const auto &a = out[m].fits[k], &b = in[m].fits[k];
+            EXPECT_EQ(a.name, b.name);
+            EXPECT_EQ(a.model, b.model);
+            EXPECT_EQ(a.series, b.series);
+            EXPECT_EQ(a.parameter_names, b.parameter_names);
+            EXPECT_EQ(a.parameters, b.parameters);
+            EXPECT_EQ(a.errors, b.errors);
+            EXPECT_DOUBLE_EQ(a.r2, b.r2);
+            EXPECT_EQ(a.curve.size(), out[m].series[0].rows.size()) << "curve recomputed on the series' x";
+        }
+        EXPECT_EQ(out[m].warnings, in[m].warnings);
+    }
+    EXPECT_EQ(out[0].fits[0].x_column, "r_over_rS");
+    EXPECT_EQ(out[0].fits[0].y_column, "P");
+    for (std::size_t k = 0; k < out[0].fits[0].curve.size(); ++k)
+        EXPECT_NEAR(out[0].fits[0].curve[k], in[0].fits[0].curve[k], 1e-12);
+    EXPECT_EQ(read_provenance((dir / "results.json").string()), "{\"scene\":\"quick.toml\"}");
+    // The curves of a read result carry the fit.
+    EXPECT_EQ(curves_for_series(out[0], "exclusion_probability", "run").size(), 2u);
+    fs::remove_all(dir);
+}
+
+TEST(Results, MissingOrCorruptFilesAreUserErrorsNamingTheFile) {
+    const fs::path dir = temp_dir("corrupt");
+    const std::string json = (dir / "results.json").string();
+    try {
+        read_results(json);
+        FAIL() << "no error for a missing file";
+    } catch (const UserError& e) {
+        EXPECT_NE(std::string(e.what()).find(json), std::string::npos) << e.what();
+    }
+    std::ofstream(json) << "{\"pore_size\": {\"a\": {\"value\": 1, ";
+    try {
+        read_results(json);
+        FAIL() << "no error for corrupt JSON";
+    } catch (const UserError& e) {
+        EXPECT_NE(std::string(e.what()).find(json), std::string::npos) << e.what();
+    }
+    std::ofstream(json, std::ios::trunc) << "{\"pore_size\": {\"a\": {\"value\": 1, \"error\": 0, \"unit\": \"r_S\"}}}";
+    const std::string csv = (dir / "pore_size_exclusion_probability.csv").string();
+    std::ofstream(csv) << "r_over_rS,P\n0,1\n0.5,oops\n";
+    try {
+        read_results(json);
+        FAIL() << "no error for a corrupt CSV";
+    } catch (const UserError& e) {
+        EXPECT_NE(std::string(e.what()).find(csv + ":3"), std::string::npos) << e.what();
+    }
+    std::ofstream(csv, std::ios::trunc) << "r_over_rS,P\n0,1\n0.5,0.7\n";
+    const auto r = read_results(json);
+    ASSERT_EQ(r.size(), 1u);
+    ASSERT_EQ(r[0].series.size(), 1u);
+    EXPECT_EQ(r[0].series[0].rows.size(), 2u);
+    std::ofstream(json, std::ios::trunc) << "[1, 2]";
+    EXPECT_THROW(read_results(json), UserError);
+    fs::remove_all(dir);
+}
+
+TEST(History, VemHistoryAsAResult) {
+    const fs::path dir = temp_dir("history");
+    const std::string path = (dir / "history.csv").string();
+    std::ofstream(path) << "stage,index,void_radius_rS,void_radius_m,cn,mean_overlap,max_overlap,strain_energy_J,"
+                           "kinetic_energy_J,steps,time_step_s,wall_s\n"
+                           "blowup,0,0.5,1e-07,0,0,0,0,0,0,1e-9,0.001\n"
+                           "expand,0,0.6,1.2e-07,3.5,0.001,0.01,1e-12,1e-13,100,1e-9,0.2\n"
+                           "expand,1,0.7,1.4e-07,4.5,0.002,0.02,2e-12,1e-13,200,1e-9,0.4\n";
+    const Result r = read_vem_history(path);
+    EXPECT_EQ(r.metric, "vem");
+    ASSERT_EQ(r.series.size(), 1u);
+    const auto& s = r.series[0];
+    EXPECT_EQ(s.name, "history");
+    EXPECT_EQ(s.columns.front(), "cycle");
+    EXPECT_EQ(s.columns.back(), "stage_code");
+    ASSERT_EQ(s.rows.size(), 3u);
+    EXPECT_EQ(s.rows[2][0], 2.0);
+    EXPECT_EQ(s.rows[0].back(), 0.0);
+    EXPECT_EQ(s.rows[2].back(), 1.0);
+    const auto curves = curves_for_series(r, "history", "run");
+    ASSERT_EQ(curves.size(), 2u);
+    EXPECT_EQ(curves[0].y, (std::vector<double>{0, 3.5, 4.5}));
+    EXPECT_FALSE(curves[0].right_axis);
+    EXPECT_EQ(curves[1].y, (std::vector<double>{0, 0.01, 0.02}));
+    EXPECT_TRUE(curves[1].right_axis);
+    EXPECT_EQ(chart_options_for_series(r, "history").y_label, "CN");
+
+    EXPECT_THROW(read_vem_history((dir / "none.csv").string()), UserError);
+    std::ofstream(path, std::ios::trunc) << "stage,index,cn\nexpand,0,x\n";
+    EXPECT_THROW(read_vem_history(path), UserError);
+    fs::remove_all(dir);
+}
