@@ -18,3 +18,15 @@ add_executable(packlab_metrics_bench metrics_bench.cpp)
 target_link_libraries(packlab_metrics_bench PRIVATE packlab_core benchmark::benchmark)
 target_compile_definitions(packlab_metrics_bench PRIVATE
   PACKLAB_PEERS_DIR="${PROJECT_SOURCE_DIR}/../shared/bench/peers")
+
+# Headless rendering speed (bench/README.md), linked like the packlab executable: the GLX shim
+# first, then OSMesa, then VTK (see headless/CMakeLists.txt).
+if(TARGET packlab_headless_backend AND TARGET packlab_render)
+  find_package(VTK 9.1 REQUIRED COMPONENTS RenderingCore RenderingOpenGL2 RenderingContext2D ChartsCore ViewsContext2D)
+  add_executable(packlab_render_bench render_bench.cpp)
+  add_dependencies(packlab_render_bench packlab_glx_shim)
+  target_include_directories(packlab_render_bench PRIVATE ${PROJECT_SOURCE_DIR}/headless)
+  target_link_libraries(packlab_render_bench PRIVATE "-Wl,--no-as-needed" "$<TARGET_FILE:packlab_glx_shim>"
+    ${PACKLAB_OSMESA_LIBRARY} packlab_headless_backend packlab_render packlab_core benchmark::benchmark)
+  vtk_module_autoinit(TARGETS packlab_render_bench MODULES ${VTK_LIBRARIES})
+endif()

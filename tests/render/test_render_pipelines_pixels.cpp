@@ -2,7 +2,6 @@
 // projected centres, background in the gaps, periodic images, determinism, charts, speed.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -195,49 +194,4 @@ TEST(ChartPixels, ChartImageIsNonTrivialAndOfTheAskedSize) {
     EXPECT_GT(n1, 100u) << "fit line";
     vtkNew<vtkContextView> empty_view;
     EXPECT_THROW(add_chart(empty_view, {Curve{}}, o), UserError);
-}
-
-TEST(Speed, Slice1024With8000ParticlesAndChart) {
-    Frame f;
-    const int n = 20;  // 20^3 = 8000 on a lattice with jitter, deterministic
-    f.reference_radius = 0.5 * um;
-    f.box_edge = n * 1.0 * um;
-    for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j)
-            for (int k = 0; k < n; ++k) {
-                const double jit = 0.1 * std::sin(1.7 * i + 2.3 * j + 3.1 * k);
-                f.x.push_back((i + 0.5 + jit) * um), f.y.push_back((j + 0.5 - jit) * um), f.z.push_back((k + 0.5) * um);
-                f.radius.push_back(0.45 * um);
-                f.species.push_back((i + j + k) % 2);
-            }
-    f.species_names = {"A", "B"};
-    SliceOptions o;
-    o.thickness = 20;  // the whole box: 8000 spheres
-    const auto t0 = std::chrono::steady_clock::now();
-    headless::OffscreenCanvas canvas(1024, 1024);
-    vtkNew<vtkRenderer> renderer;
-    canvas.window()->AddRenderer(renderer);
-    const std::size_t drawn = add_slice(renderer, f, o);
-    const std::string png = canvas.png_bytes();
-    const double slice_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    EXPECT_GE(drawn, 8000u);
-
-    const auto t1 = std::chrono::steady_clock::now();
-    headless::OffscreenCanvas chart_canvas(800, 600);
-    vtkNew<vtkContextView> view;
-    view->SetRenderWindow(chart_canvas.window());
-    Curve c;
-    c.label = "data";
-    for (int k = 0; k < 200; ++k) c.x.push_back(0.01 * k), c.y.push_back(std::exp(-0.01 * k));
-    ChartOptions co;
-    co.title = "speed";
-    add_chart(view, {c}, co);
-    const std::string chart_png = chart_canvas.png_bytes();
-    const double chart_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    std::printf("slice 1024x1024, %zu spheres, to PNG: %.3f s; chart 800x600 to PNG: %.3f s\n", drawn, slice_s, chart_s);
-    RecordProperty("slice_seconds", std::to_string(slice_s));
-    RecordProperty("chart_seconds", std::to_string(chart_s));
-    // Targets: 1 s and 0.5 s (issue 5); generous bounds here so a loaded CI machine does not flake.
-    EXPECT_LT(slice_s, 5.0);
-    EXPECT_LT(chart_s, 2.5);
 }

@@ -230,8 +230,10 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
             const double xv = c.x[i], yv = c.y[i];
             if (!std::isfinite(xv) || !std::isfinite(yv)) continue;
             if ((o.log_x && xv <= 0.0) || (o.log_y && !c.right_axis && yv <= 0.0)) continue;
-            xa->InsertNextValue(xv);
-            ya->InsertNextValue(yv);
+            // Log axes are drawn as log10 of the data on linear axes: Debian's VTK 9.1 charts draw
+            // nothing with vtkAxis::SetLogScale here (seen in the run report's sigma/E plot).
+            xa->InsertNextValue(o.log_x ? std::log10(xv) : xv);
+            ya->InsertNextValue(o.log_y && !c.right_axis ? std::log10(yv) : yv);
         }
         if (xa->GetNumberOfTuples() == 0) continue;
         vtkNew<vtkTable> table;
@@ -262,8 +264,7 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
     detail::style_text(chart->GetTitleProperties(), font + font / 4, true);
     const auto style_axis = [&](int which, const std::string& title, bool log) {
         vtkAxis* a = chart->GetAxis(which);
-        a->SetTitle(title);
-        a->SetLogScale(log);
+        a->SetTitle(log ? "log10(" + title + ")" : title);
         detail::style_text(a->GetTitleProperties(), font);
         detail::style_text(a->GetLabelProperties(), font * 5 / 6);
         a->GetPen()->SetColorF(fg[0], fg[1], fg[2]);
