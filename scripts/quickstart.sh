@@ -8,4 +8,4 @@ bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)"
 ./build/headless/packlab run scenes/quick.toml -o out/quick
-echo "results in out/quick: packing.packing (.data, .xyz), history.csv, run.json, results.json"
+echo "results in out/quick: index.html (the report), packing.packing (.data, .xyz), history.csv, run.json, results.json"
