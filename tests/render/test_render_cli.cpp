@@ -446,3 +446,26 @@ TEST(RenderCli, AReportThatCannotBeDrawnIsExitThreeAfterTheData) {
     EXPECT_TRUE(fs::exists(out / "pore_size_exclusion_probability.png"));
     EXPECT_NE(slurp(out / "index.html").find("could not be drawn"), std::string::npos);
 }
+
+// Regression: the known slice at 128 x 128 against a golden image committed in
+// tests/render/golden/ (made by this renderer and checked by eye: four spheres of two colours, one
+// cut by the slab, white gaps, scale bar). Small differences (antialiasing, a Mesa update) are
+// tolerated: 99.8 % of the pixels within 24 of the golden colour (sum over RGB); the spheres cover
+// ~3 % of the image, so moving or recolouring one fails.
+TEST(RenderCli, KnownSliceMatchesTheGoldenImageWithinATolerance) {
+    const fs::path dir = fresh("golden");
+    packlab::write_packing((dir / "known.packing").string(), known_packing());
+    ASSERT_EQ(run("render slice " + (dir / "known.packing").string() + " --width 128 --height 128 -o " +
+                      (dir / "g.png").string(), dir), 0) << slurp(dir / "stderr.txt");
+    const fs::path golden = fs::path(PACKLAB_SOURCE_DIR) / "tests" / "render" / "golden" / "known_slice_128.png";
+    if (std::getenv("PACKLAB_UPDATE_GOLDEN")) fs::copy_file(dir / "g.png", golden, fs::copy_options::overwrite_existing);
+    ASSERT_TRUE(fs::exists(golden)) << golden;
+    const Image got = read_png(dir / "g.png"), want = read_png(golden);
+    ASSERT_EQ(got.width, want.width);
+    ASSERT_EQ(got.height, want.height);
+    std::size_t close = 0;
+    for (int y = 0; y < got.height; ++y)
+        for (int x = 0; x < got.width; ++x)
+            if (distance(got.at(x, y), want.at(x, y)) <= 24) ++close;
+    EXPECT_GE(static_cast<double>(close), 0.998 * got.width * got.height);
+}
