@@ -469,3 +469,29 @@ TEST(RenderCli, KnownSliceMatchesTheGoldenImageWithinATolerance) {
             if (distance(got.at(x, y), want.at(x, y)) <= 24) ++close;
     EXPECT_GE(static_cast<double>(close), 0.998 * got.width * got.height);
 }
+
+// Colour by a per-particle value: a touching pair (one contact each) among isolated spheres (none)
+// sit at the two ends of the colour map, so they must be drawn in clearly different colours: the
+// values really reach the picture.
+TEST(RenderCli, ColourByCoordinationSeparatesTouchingFromIsolatedSpheres) {
+    const fs::path dir = fresh("colour_by");
+    packlab::Packing p;
+    p.box_edge = 10.0;
+    p.species_names = {"a"};
+    p.particles = {{1, 0, 2.5, 2.5, 5.0, 0.5, 0.0}, {2, 0, 3.45, 2.5, 5.0, 0.5, 0.0},   // overlapping pair
+                   {3, 0, 7.5, 7.5, 5.0, 0.5, 0.0}, {4, 0, 7.5, 2.5, 5.0, 0.5, 0.0}};  // isolated
+    packlab::write_packing((dir / "p.packing").string(), p);
+    ASSERT_EQ(run("render slice " + (dir / "p.packing").string() + " --color-by coordination --style disks "
+                  "--width 300 --height 300 -o " + (dir / "c.png").string(), dir), 0) << slurp(dir / "stderr.txt");
+    const Image img = read_png(dir / "c.png");
+    packlab::Frame f = packlab::frame_from_packing(p);
+    packlab::render::SliceOptions o;
+    o.style = packlab::render::SliceOptions::Style::disks;
+    const auto rect = packlab::render::slice_rect(f, o, 1.0);
+    const auto [x1, y1] = pixel_of(rect, img.width, img.height, 2.3, 2.5);
+    const auto [x3, y3] = pixel_of(rect, img.width, img.height, 7.5, 7.5);
+    EXPECT_GT(distance(img.at(x1, y1), img.at(x3, y3)), 60) << "touching and isolated drawn alike";
+    EXPECT_EQ(run("render slice " + (dir / "p.packing").string() + " --color-by mood -o " + (dir / "m.png").string(), dir), 2);
+    EXPECT_NE(slurp(dir / "stderr.txt").find("coordination or voronoi"), std::string::npos);
+    EXPECT_FALSE(fs::exists(dir / "m.png"));
+}
