@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "../common/cli_harness.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/placement.hpp"
 
@@ -16,28 +17,10 @@
 namespace fs = std::filesystem;
 
 namespace {
-const std::string packlab = std::string(PACKLAB_BINARY_DIR) + "/headless/packlab";
+using packlab::testing::slurp;
 
-fs::path fresh(const std::string& name) {
-    const fs::path d = fs::temp_directory_path() / ("packlab_analyze_" + std::to_string(::getpid())) / name;
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
-int run(const std::string& args, const fs::path& dir) {
-    const std::string cmd = packlab + " analyze " + args + " > " + (dir / "stdout.txt").string() + " 2> " +
-                            (dir / "stderr.txt").string();
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+fs::path fresh(const std::string& name) { return packlab::testing::fresh_dir("analyze", name); }
+int run(const std::string& args, const fs::path& dir) { return packlab::testing::run_packlab("analyze " + args, dir); }
 
 // 400 non-overlapping spheres of radius 1e-6 m at volume fraction 0.3.
 packlab::Packing random_packing() {

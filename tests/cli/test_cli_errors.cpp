@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "../common/cli_harness.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -86,15 +88,7 @@ std::vector<std::string> lines_of(const std::string& text) {
     return out;
 }
 
-// Single-quote for /bin/sh.
-std::string shell_quote(const std::string& s) {
-    std::string out = "'";
-    for (char c : s) {
-        if (c == '\'') out += "'\\''";
-        else out += c;
-    }
-    return out + "'";
-}
+using packlab::testing::shell_quote;
 
 struct RunResult {
     int exit_code = -1;

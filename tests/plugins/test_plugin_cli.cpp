@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "../common/cli_harness.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -35,14 +37,7 @@ void write_file(const fs::path& path, const std::string& text) {
     out << text;
 }
 
-std::string shell_quote(const std::string& s) {
-    std::string out = "'";
-    for (char c : s) {
-        if (c == '\'') out += "'\\''";
-        else out += c;
-    }
-    return out + "'";
-}
+using packlab::testing::shell_quote;
 
 struct RunResult {
     int exit_code = -1;

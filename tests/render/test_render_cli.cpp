@@ -18,6 +18,7 @@
 
 #include <fmt/format.h>
 
+#include "../common/cli_harness.hpp"
 #include "packlab/metric.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/render/slice_view.hpp"
@@ -27,29 +28,11 @@
 namespace fs = std::filesystem;
 
 namespace {
-const std::string packlab = std::string(PACKLAB_BINARY_DIR) + "/headless/packlab";
+using packlab::testing::slurp;
 
-fs::path fresh(const std::string& name) {
-    const fs::path d = fs::temp_directory_path() / ("packlab_render_cli_" + std::to_string(::getpid())) / name;
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
+fs::path fresh(const std::string& name) { return packlab::testing::fresh_dir("render_cli", name); }
 // Runs `packlab ARGS` with no DISPLAY, stdout/stderr into DIR; returns the exit code.
-int run(const std::string& args, const fs::path& dir) {
-    const std::string cmd = "env -u DISPLAY " + packlab + " " + args + " > " + (dir / "stdout.txt").string() +
-                            " 2> " + (dir / "stderr.txt").string();
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+int run(const std::string& args, const fs::path& dir) { return packlab::testing::run_packlab(args, dir); }
 
 struct Image {
     int width = 0, height = 0;

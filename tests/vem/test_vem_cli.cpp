@@ -8,31 +8,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "../common/cli_harness.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-const std::string packlab = std::string(PACKLAB_BINARY_DIR) + "/headless/packlab";
+using packlab::testing::slurp;
 
-fs::path fresh(const std::string& name) {
-    const fs::path d = fs::temp_directory_path() / ("packlab_vem_cli_" + std::to_string(::getpid())) / name;
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
-int run(const std::string& args, const fs::path& dir) {
-    const std::string cmd = packlab + " run " + args + " > " + (dir / "stdout.txt").string() + " 2> " +
-                            (dir / "stderr.txt").string();
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+fs::path fresh(const std::string& name) { return packlab::testing::fresh_dir("vem_cli", name); }
+int run(const std::string& args, const fs::path& dir) { return packlab::testing::run_packlab("run " + args, dir); }
 
 const char* tiny = "[protocol]\nname = \"vem\"\nn_structural = 60\nn_void = 60\nvolume_fraction = 0.4\n"
                    "steps_per_cycle = 600\nblowup_steps = 3\nblowup_relax_steps = 300\nmax_cycles = 40\n";
