@@ -171,16 +171,22 @@ std::pair<std::string, std::string> split_series(const std::string& spec, const 
                                 all.empty() ? std::string("(none)") : fmt::format("{}", fmt::join(all, ", "))));
 }
 
-int render_slice(const RenderArgs& a) {
+// The slab and colouring options shared by `render slice` and `render panel`.
+SliceRequest slab_request(const RenderArgs& a) {
     SliceRequest r;
-    r.packing_path = a.packings.at(0);
-    r.box = a.box;
     r.axis = a.axis;
     r.at = a.at;
     r.thickness = a.thickness;
     r.color_by = a.color_by;
     r.style = a.style;
     r.colormap = a.colormap;
+    return r;
+}
+
+int render_slice(const RenderArgs& a) {
+    SliceRequest r = slab_request(a);
+    r.packing_path = a.packings.at(0);
+    r.box = a.box;
     r.title = a.title;
     r.width = a.width != RenderArgs::unset ? a.width : 1024;
     r.height = a.height != RenderArgs::unset ? a.height : 1024;
@@ -200,13 +206,7 @@ int render_panel(const RenderArgs& a) {
     check_png_path(a.output);
     std::vector<render::PanelItem> items;
     for (int k = 0; k < n; ++k) {
-        SliceRequest r;
-        r.axis = a.axis;
-        r.at = a.at;
-        r.thickness = a.thickness;
-        r.color_by = a.color_by;
-        r.style = a.style;
-        r.colormap = a.colormap;
+        const SliceRequest r = slab_request(a);
         render::PanelItem item;
         item.frame = read_frame(a.packings[k], a.box);
         item.options = slice_options(r, item.frame);

@@ -66,19 +66,41 @@ State initial_state(const Scene& scene) {
     return state;
 }
 
-Packing to_packing(const Engine& engine, const Scene& scene) {
-    const State& s = engine.state();
-    const double L = scene.units.length();
+Packing packing_from_state(const State& s, double box_edge, double length_unit,
+                           std::vector<std::string> species_names, const std::vector<double>& densities) {
+    const double L = length_unit;
     Packing p;
-    p.box_edge = engine.box().edge() * L;
-    for (const auto& sp : scene.species) p.species_names.push_back(sp.name);
+    p.box_edge = box_edge * L;
+    p.species_names = std::move(species_names);
     std::vector<std::size_t> order(s.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
     for (std::size_t i : order)
         p.particles.push_back({s.id[i], s.species[i], s.x[i] * L, s.y[i] * L, s.z[i] * L, s.radius[i] * L,
-                               scene.species[s.species[i]].density});
+                               densities[static_cast<std::size_t>(s.species[i])]});
     return p;
+}
+
+Packing to_packing(const Engine& engine, const Scene& scene) {
+    std::vector<std::string> names;
+    std::vector<double> densities;
+    for (const auto& sp : scene.species) {
+        names.push_back(sp.name);
+        densities.push_back(sp.density);
+    }
+    return packing_from_state(engine.state(), engine.box().edge(), scene.units.length(), names, densities);
+}
+
+std::vector<std::string> write_output_packings(const Scene& scene, const std::string& out_dir, const Packing& packing) {
+    std::vector<std::string> written;
+    for (const auto& f : scene.output_formats) {
+        const PackingFormat format = packing_format_from_name(f);
+        const std::string file =
+            (std::filesystem::path(out_dir) / (scene.output_name + packing_extension(format))).string();
+        write_packing(file, packing, format);
+        written.push_back(file);
+    }
+    return written;
 }
 
 StageReport relax(Engine& engine, const Scene& scene, std::string* log_csv, const ProgressFn& progress) {
@@ -168,13 +190,7 @@ Packing run_plain_job(const Scene& scene, const std::string& out_dir, const Prog
     log << summary;
 
     const Packing packing = to_packing(engine, scene);
-    for (const auto& f : scene.output_formats) {
-        const PackingFormat format = packing_format_from_name(f);
-        const std::string ext = packing_extension(format);
-        const std::string file = (fs::path(out_dir) / (scene.output_name + ext)).string();
-        write_packing(file, packing, format);
-        run_log += "wrote " + file + "\n";
-    }
+    for (const auto& file : write_output_packings(scene, out_dir, packing)) run_log += "wrote " + file + "\n";
     write_file_atomically((fs::path(out_dir) / "log.csv").string(), log_csv);
     write_file_atomically((fs::path(out_dir) / "stages.csv").string(), stages);
     write_file_atomically((fs::path(out_dir) / "scene.normalised.toml").string(), scene.normalised);

@@ -17,6 +17,13 @@ State initial_state(const Scene& scene);
 
 // The state as a packing file in SI units (metres), sorted by id.
 Packing to_packing(const Engine& engine, const Scene& scene);
+// The same for any state: lengths times `length_unit` (m per reduced length); `densities` per
+// species index (SI) go into the file.
+Packing packing_from_state(const State& state, double box_edge, double length_unit,
+                           std::vector<std::string> species_names, const std::vector<double>& densities);
+
+// DIR/<[output] name>.<ext> for every [output] format of the scene; returns the files written.
+std::vector<std::string> write_output_packings(const Scene& scene, const std::string& out_dir, const Packing& packing);
 
 struct StageReport {
     std::string stage;

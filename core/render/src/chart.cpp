@@ -288,14 +288,7 @@ Result read_vem_history(const std::string& path) {
     std::string line;
     if (!std::getline(in, line) || line.empty())
         throw UserError(fmt::format("{}: the VEM history is empty (no header line)", path));
-    auto split = [](const std::string& l) {
-        std::vector<std::string> f;
-        std::stringstream ss(l);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) f.push_back(cell);
-        if (!l.empty() && l.back() == ',') f.emplace_back();
-        return f;
-    };
+    const auto split = detail::split_csv_line;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::vector<std::string> header = split(line);
     const int stage_col = [&] {

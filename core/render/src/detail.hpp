@@ -8,6 +8,10 @@
 #include "packlab/metric.hpp"
 #include "packlab/render/style.hpp"
 
+class vtkActor;
+class vtkCellArray;
+class vtkFloatArray;
+class vtkPoints;
 class vtkRenderer;
 class vtkLookupTable;
 class vtkTextProperty;
@@ -30,6 +34,12 @@ std::vector<int> species_present(const Frame& frame);
 std::string species_name(const Frame& frame, int s);
 // Plain text style: Arial, foreground colour, no shadow.
 void style_text(vtkTextProperty* p, int font_size, bool bold = false);
+// Imposter spheres (vtkOpenGLSphereMapper): one vertex per point, radii as a FLOAT array (a double
+// array gives garbage radii, RENDERING.md), colours as direct RGB scalars. Lighting is the caller's.
+vtkSmartPointer<vtkActor> sphere_actor(vtkPoints* points, vtkFloatArray* radius, vtkUnsignedCharArray* colors,
+                                       vtkCellArray* verts);
+// The comma-separated fields of one CSV line (no quoting: our own CSVs never quote).
+std::vector<std::string> split_csv_line(const std::string& line);
 // Pixel size of the renderer's viewport (0, 0 when it has no window or the window no size).
 std::pair<int, int> viewport_pixels(vtkRenderer* renderer);
 

@@ -1,6 +1,8 @@
 // results.json + DIR/<metric>_<series>.csv back into Results.
 #include "packlab/render/results_reader.hpp"
 
+#include "detail.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -15,6 +17,15 @@
 namespace packlab::render {
 
 namespace fs = std::filesystem;
+
+std::vector<std::string> detail::split_csv_line(const std::string& line) {
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) fields.push_back(cell);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();  // a trailing empty field
+    return fields;
+}
 using json = nlohmann::ordered_json;  // keeps the file's order of metrics, fits, parameters
 
 namespace {
@@ -45,14 +56,7 @@ ResultSeries read_csv(const std::string& path, const std::string& name) {
     ResultSeries s;
     s.name = name;
     std::string line;
-    auto split = [](const std::string& l) {
-        std::vector<std::string> f;
-        std::stringstream ss(l);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) f.push_back(cell);
-        if (!l.empty() && l.back() == ',') f.emplace_back();
-        return f;
-    };
+    const auto split = detail::split_csv_line;
     if (!std::getline(in, line) || line.empty()) throw UserError(fmt::format("{}: empty series file (no header)", path));
     if (line.back() == '\r') line.pop_back();
     s.columns = split(line);

@@ -109,6 +109,23 @@ std::pair<int, int> viewport_pixels(vtkRenderer* renderer) {
             static_cast<int>(std::lround((vp[3] - vp[1]) * size[1]))};
 }
 
+vtkSmartPointer<vtkActor> sphere_actor(vtkPoints* points, vtkFloatArray* radius, vtkUnsignedCharArray* colors,
+                                       vtkCellArray* verts) {
+    vtkNew<vtkPolyData> data;
+    data->SetPoints(points);
+    data->SetVerts(verts);
+    data->GetPointData()->AddArray(radius);
+    data->GetPointData()->SetScalars(colors);
+    vtkNew<vtkOpenGLSphereMapper> mapper;
+    mapper->SetInputData(data);
+    mapper->SetScaleArray(radius->GetName());
+    mapper->SetColorModeToDirectScalars();
+    mapper->ScalarVisibilityOn();
+    auto actor = vtkSmartPointer<vtkActor>::New();
+    actor->SetMapper(mapper);
+    return actor;
+}
+
 }  // namespace detail
 
 namespace {
@@ -301,18 +318,7 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
             const vtkIdType id = static_cast<vtkIdType>(k);
             verts->InsertNextCell(1, &id);
         }
-        vtkNew<vtkPolyData> data;
-        data->SetPoints(pts);
-        data->SetVerts(verts);
-        data->GetPointData()->AddArray(radius);
-        data->GetPointData()->SetScalars(colors);
-        vtkNew<vtkOpenGLSphereMapper> mapper;
-        mapper->SetInputData(data);
-        mapper->SetScaleArray("radius");
-        mapper->SetColorModeToDirectScalars();
-        mapper->ScalarVisibilityOn();
-        vtkNew<vtkActor> actor;
-        actor->SetMapper(mapper);
+        const auto actor = detail::sphere_actor(pts, radius, colors, verts);
         actor->GetProperty()->SetAmbient(0.0);
         actor->GetProperty()->SetDiffuse(1.0);
         actor->GetProperty()->SetSpecular(0.0);

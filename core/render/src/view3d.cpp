@@ -57,18 +57,7 @@ std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOp
         colors->SetTuple3(id, std::round(255 * c[0]), std::round(255 * c[1]), std::round(255 * c[2]));
         verts->InsertNextCell(1, &id);
     }
-    vtkNew<vtkPolyData> data;
-    data->SetPoints(pts);
-    data->SetVerts(verts);
-    data->GetPointData()->AddArray(radius);
-    data->GetPointData()->SetScalars(colors);
-    vtkNew<vtkOpenGLSphereMapper> mapper;
-    mapper->SetInputData(data);
-    mapper->SetScaleArray("radius");
-    mapper->SetColorModeToDirectScalars();
-    mapper->ScalarVisibilityOn();
-    vtkNew<vtkActor> actor;
-    actor->SetMapper(mapper);
+    const auto actor = detail::sphere_actor(pts, radius, colors, verts);
     actor->GetProperty()->SetAmbient(0.1);
     actor->GetProperty()->SetDiffuse(0.9);
     actor->GetProperty()->SetSpecular(0.2);

@@ -16,6 +16,7 @@
 #include "packlab/json.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/placement.hpp"
+#include "packlab/simulation.hpp"
 #include "packlab/plugin.hpp"
 #include "packlab/units.hpp"
 #include "packlab/version.hpp"
@@ -79,12 +80,12 @@ void set_radius(Engine& engine, int species, double r) {
     engine.radii_changed();
 }
 
-struct Row {
-    std::string stage;
-    std::int64_t index;
-    double void_radius;
-    CoordinationResult cn;
-};
+// The voids' common radius (all voids share it), or `none` when there are no voids.
+double void_radius(const State& s, double none) {
+    for (std::size_t i = 0; i < s.size(); ++i)
+        if (s.species[i] == void_species) return s.radius[i];
+    return none;
+}
 
 const char* history_header =
     "stage,index,void_radius_rS,void_radius_m,cn,mean_overlap,max_overlap,strain_energy_J,kinetic_energy_J,steps,"
@@ -209,12 +210,7 @@ void Vem::run(ProtocolContext& ctx) {
         return coordination(e.state(), e.box(), structural, v.contact_tolerance * 2.0, 2.0);
     };
     auto add_row = [&](const std::string& stage, std::int64_t index, const Engine& e, const CoordinationResult& cn) {
-        const double void_r = stage == "blowup" ? v.initial_void_radius
-                                                : [&] {
-                                                      for (std::size_t i = 0; i < e.state().size(); ++i)
-                                                          if (e.state().species[i] == void_species) return e.state().radius[i];
-                                                      return 0.0;
-                                                  }();
+        const double void_r = void_radius(e.state(), v.initial_void_radius);
         // Structural strain energy: K_SS = 1/2 (reduced, two unit springs in series) times sum delta^2/2.
         const double strain = 0.5 * cn.strain_energy_factor * u.energy();
         progress.history_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stage, index, void_r,
@@ -361,23 +357,9 @@ void Vem::run(ProtocolContext& ctx) {
     if (!std::isfinite(final_cn.mean_cn) || engine->diagnostics().non_finite > 0)
         throw NumericalError("VEM: the final structure has non-finite values");
 
-    Packing packing;
-    packing.box_edge = engine->box().edge() * u.length();
-    packing.species_names = {"structural"};
-    std::vector<std::size_t> order(structure.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return structure.id[a] < structure.id[b]; });
-    for (std::size_t i : order)
-        packing.particles.push_back({structure.id[i], 0, structure.x[i] * u.length(), structure.y[i] * u.length(),
-                                     structure.z[i] * u.length(), structure.radius[i] * u.length(), v.density_s});
-    std::vector<std::string> written;
-    for (const auto& f : scene.output_formats) {
-        const PackingFormat format = packing_format_from_name(f);
-        const std::string ext = packing_extension(format);
-        const std::string file = (fs::path(ctx.out_dir) / (scene.output_name + ext)).string();
-        write_packing(file, packing, format);
-        written.push_back(file);
-    }
+    const Packing packing =
+        packing_from_state(structure, engine->box().edge(), u.length(), {"structural"}, {v.density_s});
+    const std::vector<std::string> written = write_output_packings(scene, ctx.out_dir, packing);
     ctx.result = packing;
     const double strain = 0.5 * final_cn.strain_energy_factor * u.energy();
     const double total_wall = wall();
@@ -400,11 +382,7 @@ void Vem::run(ProtocolContext& ctx) {
         "  \"timings\": {{\"wall_s\": {}, \"steps\": {}, \"particle_steps_per_s\": {}}},\n  \"warnings\": {}\n}}\n",
         json_string(version()), plugins, v.seed, json_string(scene.path), json_string(scene.normalised),
         structure.size(), json_number(final_cn.mean_cn), json_number(v.target_cn), reached ? "true" : "false", cycle,
-        json_number([&] {
-            for (std::size_t i = 0; i < all.size(); ++i)
-                if (all.species[i] == void_species) return all.radius[i];
-            return 0.0;
-        }()),
+        json_number(void_radius(all, 0.0)),
         json_number(final_cn.mean_overlap), json_number(final_cn.max_overlap), json_number(strain),
         json_number(packing.box_edge), json_number(total_wall), engine->steps_done(),
         json_number(static_cast<double>(engine->steps_done()) * n_particles / std::max(total_wall, 1e-9)), warn_json);
