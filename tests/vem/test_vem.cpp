@@ -6,6 +6,8 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <thread>
 #include <sstream>
 #include <unistd.h>
 
@@ -57,7 +59,11 @@ std::string slurp(const fs::path& p) {
     return s.str();
 }
 
-Outcome run_scene(const fs::path& dir, const std::string& text, bool resume = false, int stop_after_stage = -1) {
+// `on_snapshot` (optional) sees every snapshot and may request a stop through the flag.
+using SnapshotHook = std::function<void(const StageSnapshot&, std::atomic<bool>& stop)>;
+
+Outcome run_scene(const fs::path& dir, const std::string& text, bool resume = false, int stop_after_stage = -1,
+                  const SnapshotHook& on_snapshot = {}) {
     const fs::path scene_path = dir / "scene.toml";
     if (!resume) std::ofstream(scene_path) << text;
     const Scene scene = load_scene(scene_path.string(), {}, &registry());
@@ -76,6 +82,7 @@ Outcome run_scene(const fs::path& dir, const std::string& text, bool resume = fa
     ctx.on_stage = [&](const std::string&) {
         if (++stages == stop_after_stage) stop = true;
     };
+    if (on_snapshot) ctx.on_snapshot = [&](const StageSnapshot& shot) { on_snapshot(shot, stop); };
     protocol->run(ctx);
     Outcome o;
     o.interrupted = ctx.interrupted;
@@ -150,6 +157,53 @@ TEST(Vem, ResumeAfterAnInterruptionGivesTheIdenticalResult) {
         return out;
     };
     EXPECT_EQ(strip_wall(whole.history), strip_wall(rest.history));
+}
+
+// A stop requested in the middle of a cycle (the GUI's cancel) is honoured within a second, not at
+// the end of the cycle; the cycle in progress is discarded, so the checkpoint and the last snapshot
+// are the last finished cycle, and resuming gives the same packing as the uninterrupted run.
+TEST(Vem, StopDuringACycleEndsWithinASecondAndResumesIdentically) {
+    // 20000 steps per cycle on 300 particles: a cycle takes several tenths of a second, so a stop
+    // 50 ms into cycle 2 lands inside it.
+    const std::string text = small_scene("max_cycles = 40\n").replace(
+        small_scene().find("steps_per_cycle = 1500"), 22, "steps_per_cycle = 20000");
+    ASSERT_NE(text.find("steps_per_cycle = 20000"), std::string::npos);
+    const Outcome whole = run_scene(temp_dir("mid_whole"), text);
+    ASSERT_FALSE(whole.interrupted);
+
+    std::vector<std::string> seen;
+    std::thread stopper;
+    std::chrono::steady_clock::time_point requested;
+    const fs::path dir = temp_dir("mid_cut");
+    const Outcome first = run_scene(dir, text, false, -1, [&](const StageSnapshot& shot, std::atomic<bool>& stop) {
+        seen.push_back(shot.what);
+        EXPECT_GE(shot.fraction, 0.0);
+        EXPECT_LE(shot.fraction, 1.0);
+        EXPECT_EQ(shot.state.particles.size(), 300u);  // voids included while running
+        if (shot.what == "cycle 1")
+            stopper = std::thread([&] {
+                std::this_thread::sleep_for(std::chrono::milliseconds(50));
+                requested = std::chrono::steady_clock::now();
+                stop = true;
+            });
+    });
+    const auto returned = std::chrono::steady_clock::now();
+    stopper.join();
+    ASSERT_TRUE(first.interrupted);
+    EXPECT_LT(std::chrono::duration<double>(returned - requested).count(), 1.0);
+    ASSERT_FALSE(seen.empty());
+    EXPECT_EQ(seen.front(), "placement");
+    EXPECT_EQ(seen.back(), "cycle 1");  // cycle 2 was discarded
+    EXPECT_NE(first.history.find("cycle,1,"), std::string::npos);
+    EXPECT_EQ(first.history.find("cycle,2,"), std::string::npos);
+
+    const Outcome rest = run_scene(dir, text, true);
+    ASSERT_FALSE(rest.interrupted);
+    ASSERT_EQ(whole.packing.particles.size(), rest.packing.particles.size());
+    for (std::size_t i = 0; i < whole.packing.particles.size(); ++i) {
+        EXPECT_EQ(whole.packing.particles[i].x, rest.packing.particles[i].x);
+        EXPECT_EQ(whole.packing.particles[i].z, rest.packing.particles[i].z);
+    }
 }
 
 // Whole r_V0 steps overshoot the target (the CN jumps within a cycle); bisecting the last

@@ -14,7 +14,7 @@ extern "C" {
 #define PACKLAB_PLUGIN_ABI_VERSION 1u
 /* The C++ component API: a major change breaks plugins, a minor one adds to it. */
 #define PACKLAB_API_MAJOR 0u
-#define PACKLAB_API_MINOR 1u
+#define PACKLAB_API_MINOR 2u  /* 2: ProtocolContext::on_snapshot */
 
 #define PACKLAB_PLUGIN_QUERY_SYMBOL "packlab_plugin_query"
 

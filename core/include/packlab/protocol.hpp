@@ -13,6 +13,13 @@
 
 namespace packlab {
 
+// What a protocol shows after each finished stage: for live views (the GUI) and tests.
+struct StageSnapshot {
+    std::string what;        // as on_stage, e.g. "cycle 3"
+    double fraction = 0;     // estimated fraction of the whole run done, in [0, 1]
+    Packing state;           // every particle now (voids included, as their own species), SI
+};
+
 struct ProtocolContext {
     const Scene* scene = nullptr;          // the whole validated scene
     const ParamSet* params = nullptr;      // its [protocol] table, validated against the protocol's schema
@@ -21,11 +28,16 @@ struct ProtocolContext {
     std::string resume_dir;                // non-empty: continue the run checkpointed there
     std::ostream* log = nullptr;           // run log (stdout)
     bool terminal = false;                 // stderr is a terminal: progress may redraw one line
-    const std::atomic<bool>* stop_requested = nullptr;  // set by Ctrl-C: stop at the next safe point
+    // Set by Ctrl-C or a GUI's cancel: the protocol stops within about a second, discarding the
+    // stage in progress, so that what is kept (checkpoint, last snapshot) is the last finished one.
+    const std::atomic<bool>* stop_requested = nullptr;
     // Called after each finished stage/cycle with a short description (for the GUI and tests).
     std::function<void(const std::string& what)> on_stage;
     bool interrupted = false;              // set by the protocol when it stopped on stop_requested
     Packing result;                        // the final packing (SI), for the scene's [[metric]]s
+    // When set, called after each finished stage (after on_stage) with the whole state. Building the
+    // snapshot costs a copy of the particles, so protocols only do it when this is set.
+    std::function<void(const StageSnapshot& snapshot)> on_snapshot;
 };
 
 class Protocol {

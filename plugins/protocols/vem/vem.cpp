@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
+#include <functional>
 #include <iostream>
 #include <optional>
 
@@ -70,6 +71,20 @@ VemParams read_params(const ParamSet& p) {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Runs `steps` steps in chunks and checks `stop` between them, so that a stop request is honoured
+// within a fraction of a second at any size. The chunks compute the same bits as one run
+// (Engine::run keeps no state between calls). Returns false when stopped before the end.
+bool run_unless_stopped(Engine& engine, std::int64_t steps, const std::function<bool()>& stop) {
+    // About 2e6 particle-steps per chunk: 0.1-0.3 s at this engine's speed on one core.
+    const auto n = static_cast<std::int64_t>(std::max<std::size_t>(engine.state().size(), 1));
+    const std::int64_t chunk = std::clamp<std::int64_t>(2'000'000 / n, 10, 1000);
+    for (std::int64_t done = 0; done < steps; done += chunk) {
+        if (stop()) return false;
+        engine.run(std::min(chunk, steps - done));
+    }
+    return true;
 }
 
 // Every particle of `species` gets radius r; masses and the time step follow.
@@ -230,23 +245,49 @@ void Vem::run(ProtocolContext& ctx) {
         if (ctx.terminal) std::cerr << "\r\033[K" << line << std::flush;
         else std::cerr << line << "\n";
     };
-    auto stop_now = [&] { return ctx.stop_requested && ctx.stop_requested->load(); };
+    const std::function<bool()> stop_now = [&] { return ctx.stop_requested && ctx.stop_requested->load(); };
     auto interrupted = [&](const std::string& where) {
         if (ctx.terminal) std::cerr << "\n";
         log << fmt::format("interrupted {}: the checkpoint is complete; continue with: packlab run --resume {}\n",
                            where, ctx.out_dir);
         ctx.interrupted = true;
     };
+    // For the progress estimate only: the CN jumps when structure and voids together approach
+    // random close packing, Phi_S + N_V 4/3 pi r_V^3 / L^3 ~ 0.64, which gives an expected count.
+    const double box_volume = std::pow(config.box_edge, 3);
+    const double r_jam = std::cbrt(std::max(0.64 - v.volume_fraction, 0.0) * box_volume /
+                                   (static_cast<double>(v.n_void) * 4.0 / 3.0 * pi));
+    const auto expected_cycles =
+        std::min<std::int64_t>(v.max_cycles, static_cast<std::int64_t>(std::ceil(r_jam / v.initial_void_radius)));
+    auto snapshot = [&](const std::string& what, std::int64_t stages_done) {
+        if (!ctx.on_snapshot) return;
+        StageSnapshot shot;
+        shot.what = what;
+        shot.fraction = std::min(1.0, static_cast<double>(stages_done) /
+                                          static_cast<double>(std::max<std::int64_t>(v.blowup_steps + expected_cycles, 1)));
+        shot.state = packing_from_state(engine->state(), engine->box().edge(), u.length(), {"structural", "void"},
+                                        {v.density_s, v.density_v});
+        ctx.on_snapshot(shot);
+    };
+    if (ctx.resume_dir.empty()) {
+        // A checkpoint of the placement, so that a stop during the first blow-up step can resume.
+        checkpoint(*engine);
+        snapshot("placement", 0);
+    }
 
     // Blow-up: m steps of +r_S/(m+1) on every structural radius, each followed by relaxation.
     const double n_particles = static_cast<double>(engine->state().size());
     for (std::int64_t k = progress.blowups_done + 1; k <= v.blowup_steps; ++k) {
         set_radius(*engine, structural, static_cast<double>(k + 1) / static_cast<double>(v.blowup_steps + 1));
+        const auto stopped_in_blowup = [&] {
+            return interrupted(fmt::format("during blow-up step {} (discarded; the checkpoint holds step {})", k, k - 1));
+        };
         if (v.blowup_relax == "steps") {
-            engine->run(v.blowup_relax_steps);
+            if (!run_unless_stopped(*engine, v.blowup_relax_steps, stop_now)) return stopped_in_blowup();
         } else {
             for (std::int64_t done = 0; done < v.blowup_relax_steps; done += v.check_every) {
-                engine->run(std::min(v.check_every, v.blowup_relax_steps - done));
+                if (!run_unless_stopped(*engine, std::min(v.check_every, v.blowup_relax_steps - done), stop_now))
+                    return stopped_in_blowup();
                 const Diagnostics d = engine->diagnostics();
                 const bool calm = v.blowup_relax == "kinetic_energy"
                                       ? d.kinetic_energy / n_particles < v.blowup_relax_tol
@@ -259,6 +300,7 @@ void Vem::run(ProtocolContext& ctx) {
         checkpoint(*engine);
         show(fmt::format("VEM blow-up {}/{}  {:.0f} s", k, v.blowup_steps, wall()));
         if (ctx.on_stage) ctx.on_stage(fmt::format("blowup {}", k));
+        snapshot(fmt::format("blowup {}", k), k);
         if (stop_now()) return interrupted(fmt::format("after blow-up step {}", k));
     }
     if (ctx.terminal) std::cerr << "\n";
@@ -269,20 +311,14 @@ void Vem::run(ProtocolContext& ctx) {
     bool reached = false;
     CoordinationResult last = measure(*engine);
     std::int64_t cycle = progress.cycles_done;
-    // For the progress line only: the CN jumps when structure and voids together approach
-    // random close packing, Phi_S + N_V 4/3 pi r_V^3 / L^3 ~ 0.64, which gives an expected count.
-    const double box_volume = std::pow(config.box_edge, 3);
-    const double r_jam = std::cbrt(std::max(0.64 - v.volume_fraction, 0.0) * box_volume /
-                                   (static_cast<double>(v.n_void) * 4.0 / 3.0 * pi));
-    const auto expected_cycles =
-        std::min<std::int64_t>(v.max_cycles, static_cast<std::int64_t>(std::ceil(r_jam / v.initial_void_radius)));
     const double cycles_start_wall = wall();
     const std::int64_t cycles_start = cycle;
     while (!reached && cycle < v.max_cycles) {
         const Engine before = *engine;
         ++cycle;
         set_radius(*engine, void_species, static_cast<double>(cycle + 1) * v.initial_void_radius);
-        engine->run(v.steps_per_cycle);
+        if (!run_unless_stopped(*engine, v.steps_per_cycle, stop_now))
+            return interrupted(fmt::format("during cycle {} (discarded; the checkpoint holds cycle {})", cycle, cycle - 1));
         last = measure(*engine);
         add_row("cycle", cycle, *engine, last);
         const double per_cycle = (wall() - cycles_start_wall) / static_cast<double>(cycle - cycles_start);
@@ -293,6 +329,7 @@ void Vem::run(ProtocolContext& ctx) {
                          static_cast<double>(cycle + 1) * v.initial_void_radius, last.mean_cn, v.target_cn, per_cycle,
                          eta));
         if (ctx.on_stage) ctx.on_stage(fmt::format("cycle {}", cycle));
+        snapshot(fmt::format("cycle {}", cycle), v.blowup_steps + cycle);
         if (last.mean_cn >= v.target_cn) {
             reached = true;
             // Refinement: the CN jumps within one cycle, so whole r_V0 steps overshoot. Bisect the
@@ -306,7 +343,11 @@ void Vem::run(ProtocolContext& ctx) {
                     Engine trial = before;
                     const double mid = 0.5 * (lo + hi);
                     set_radius(trial, void_species, mid);
-                    trial.run(v.steps_per_cycle);
+                    // Stopped while refining: the last checkpoint is the cycle before this one, so a
+                    // resumed run repeats this cycle and its refinement exactly.
+                    if (!run_unless_stopped(trial, v.steps_per_cycle, stop_now))
+                        return interrupted(fmt::format("while refining cycle {} (the checkpoint holds cycle {})",
+                                                       cycle, cycle - 1));
                     const CoordinationResult cn = measure(trial);
                     add_row("refine", b, trial, cn);
                     if (cn.mean_cn >= v.target_cn) {
