@@ -17,12 +17,12 @@
 #include <iostream>
 
 #include "offscreen.hpp"
-#include "packlab/coordination.hpp"
 #include "packlab/error.hpp"
 #include "packlab/plugin_loader.hpp"
 #include "packlab/registry.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/render/chart.hpp"
+#include "packlab/render/particle_values.hpp"
 #include "packlab/render/results_reader.hpp"
 #include "packlab/render/slice_view.hpp"
 
@@ -57,51 +57,6 @@ Frame read_frame(const std::string& path, double box) {
     return frame_from_packing(read_packing(path, box));
 }
 
-// Contact number of every particle with particles of its own species (strict overlap), frame order:
-// the one shared implementation (core/coordination.hpp), in units of r_S.
-std::vector<double> contact_numbers(const Frame& frame) {
-    State state;
-    const double r_s = frame.reference_radius;
-    for (std::size_t i = 0; i < frame.size(); ++i)
-        state.add(frame.id[i], frame.species[i], frame.x[i] / r_s, frame.y[i] / r_s, frame.z[i] / r_s,
-                  frame.radius[i] / r_s, 1.0);
-    const PeriodicBox box(frame.box_edge / r_s);
-    std::vector<double> values(frame.size(), 0.0);
-    int max_species = 0;
-    for (int sp : frame.species) max_species = std::max(max_species, sp);
-    for (int sp = 0; sp <= max_species; ++sp) {
-        const CoordinationResult c = coordination(state, box, sp, 0.0, 2.0);
-        std::size_t k = 0;
-        for (std::size_t i = 0; i < frame.size(); ++i)
-            if (frame.species[i] == sp) values[i] = static_cast<double>(c.per_particle[k++]);
-    }
-    return values;
-}
-
-// Voronoi (or radical) cell volume over the mean, frame order, from the voronoi metric plugin.
-std::vector<double> relative_cell_volumes(const Frame& frame) {
-    Registry registry;
-    discover_plugins({}, registry);
-    const auto& info = registry.require(ComponentKind::metric, "voronoi");
-    const toml::table none;
-    const Result result = registry.make_metric("voronoi", info.schema.validate(none, "--color-by voronoi", "voronoi"))
-                              ->compute(frame);
-    const ResultSeries* volumes = nullptr;
-    for (const auto& series : result.series)
-        if (series.name == "volumes") volumes = &series;
-    if (!volumes || volumes->columns.size() < 2) throw NumericalError("--color-by voronoi: the metric gave no cell volumes");
-    std::map<std::int64_t, double> by_id;
-    double sum = 0.0;
-    for (const auto& row : volumes->rows) {
-        by_id[static_cast<std::int64_t>(row[0])] = row[1];
-        sum += row[1];
-    }
-    const double mean = sum / static_cast<double>(volumes->rows.size());
-    std::vector<double> values;
-    for (std::size_t i = 0; i < frame.size(); ++i) values.push_back(by_id.at(frame.id[i]) / mean);
-    return values;
-}
-
 render::SliceOptions slice_options(const SliceRequest& r, const Frame& frame) {
     render::SliceOptions o;
     o.axis = parse_axis(r.axis);
@@ -118,18 +73,11 @@ render::SliceOptions slice_options(const SliceRequest& r, const Frame& frame) {
     o.title = r.title;
     if (r.color_by == "species") {
         o.color_by = "species";
-    } else if (r.color_by == "radius") {
-        o.color_by = "radius / r_S";
-        o.values.reserve(frame.size());
-        for (double rad : frame.radius) o.values.push_back(rad / frame.reference_radius);
-    } else if (r.color_by == "coordination") {
-        o.color_by = "contacts";
-        o.values = contact_numbers(frame);
-    } else if (r.color_by == "voronoi") {
-        o.color_by = "cell volume / mean";
-        o.values = relative_cell_volumes(frame);
     } else {
-        throw UserError(fmt::format("--color-by {}: colour by species, radius, coordination or voronoi", r.color_by));
+        o.color_by = render::particle_quantity_label(r.color_by);  // refuses unknown names
+        Registry registry;
+        if (r.color_by == "voronoi") discover_plugins({}, registry);
+        o.values = render::particle_values(frame, r.color_by, &registry);
     }
     return o;
 }

@@ -13,6 +13,7 @@ add_library(packlab_render STATIC
   src/view3d.cpp
   src/chart.cpp
   src/results_reader.cpp
+  src/particle_values.cpp
 )
 set_target_properties(packlab_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(packlab_render PUBLIC
