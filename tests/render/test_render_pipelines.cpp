@@ -13,6 +13,7 @@
 #include "packlab/render/results_reader.hpp"
 #include "packlab/render/slice_view.hpp"
 #include "packlab/render/style.hpp"
+#include "packlab/render/view3d.hpp"
 #include "packlab/result_io.hpp"
 
 namespace fs = std::filesystem;
@@ -453,4 +454,29 @@ TEST(History, VemHistoryAsAResult) {
     std::ofstream(path, std::ios::trunc) << "stage,index,cn\nexpand,0,x\n";
     EXPECT_THROW(read_vem_history(path), UserError);
     fs::remove_all(dir);
+}
+
+// Picking in the 3D view: the first sphere along the ray (analytic ray-sphere intersections).
+TEST(Pick, FirstSphereAlongTheRay) {
+    const Frame f = hand_made();
+    // Down the z axis through (5, 5): particle 0 at z = 5 is the only one on that line.
+    const double from_top[3] = {5 * um, 5 * um, 20 * um}, down[3] = {0, 0, -1};
+    EXPECT_EQ(pick_particle(f, from_top, down), 0);
+    // Along +x at y = 5, z = 5: particle 3 (x = 0.2) is hit before particle 0 (x = 5).
+    const double from_left[3] = {-5 * um, 5 * um, 5 * um}, right[3] = {3, 0, 0};  // any length
+    EXPECT_EQ(pick_particle(f, from_left, right), 3);
+    // The same line from the other side hits particle 0 first.
+    const double from_right[3] = {30 * um, 5 * um, 5 * um}, left[3] = {-1, 0, 0};
+    EXPECT_EQ(pick_particle(f, from_right, left), 0);
+    // 0.49 um off particle 2's centre still hits it (r = 0.5 um); 0.51 um misses everything.
+    const double near2[3] = {5.49 * um, 8 * um, 20 * um}, far2[3] = {5.51 * um, 8 * um, 20 * um};
+    EXPECT_EQ(pick_particle(f, near2, down), 2);
+    EXPECT_EQ(pick_particle(f, far2, down), -1);
+    // Pointing away: nothing behind the origin counts; a zero direction picks nothing.
+    const double up[3] = {0, 0, 1}, zero[3] = {0, 0, 0};
+    EXPECT_EQ(pick_particle(f, from_top, up), -1);
+    EXPECT_EQ(pick_particle(f, from_top, zero), -1);
+    // From inside particle 0: its own exit point is the nearest hit.
+    const double inside[3] = {5 * um, 5 * um, 5.1 * um};
+    EXPECT_EQ(pick_particle(f, inside, up), 0);
 }

@@ -120,3 +120,31 @@ std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOp
 }
 
 }  // namespace packlab::render
+
+namespace packlab::render {
+
+long pick_particle(const Frame& frame, const double origin[3], const double direction[3]) {
+    const double dd = direction[0] * direction[0] + direction[1] * direction[1] + direction[2] * direction[2];
+    if (!(dd > 0.0) || !std::isfinite(dd)) return -1;
+    long best = -1;
+    double best_t = 0.0;
+    for (std::size_t i = 0; i < frame.size(); ++i) {
+        // |o + t d - c|^2 = r^2  ->  dd t^2 + 2 b t + (|o - c|^2 - r^2) = 0 with b = d.(o - c).
+        const double ox = origin[0] - frame.x[i], oy = origin[1] - frame.y[i], oz = origin[2] - frame.z[i];
+        const double b = direction[0] * ox + direction[1] * oy + direction[2] * oz;
+        const double c = ox * ox + oy * oy + oz * oz - frame.radius[i] * frame.radius[i];
+        const double disc = b * b - dd * c;
+        if (disc < 0.0) continue;
+        const double root = std::sqrt(disc);
+        double t = (-b - root) / dd;     // entry point
+        if (t < 0.0) t = (-b + root) / dd;  // the origin is inside this sphere: its exit
+        if (t < 0.0) continue;          // behind the origin
+        if (best < 0 || t < best_t) {
+            best = static_cast<long>(i);
+            best_t = t;
+        }
+    }
+    return best;
+}
+
+}  // namespace packlab::render

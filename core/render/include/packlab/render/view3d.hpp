@@ -26,3 +26,12 @@ struct View3DOptions {
 std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOptions& options = {});
 
 }  // namespace packlab::render
+
+namespace packlab::render {
+
+// The particle a ray hits first, as drawn by add_view3d (wrapped centres, no periodic images):
+// the smallest t >= 0 with |origin + t direction - centre| = radius. `direction` need not be unit
+// length. Returns the frame index, or -1 when the ray misses every sphere. Pure geometry.
+long pick_particle(const Frame& frame, const double origin[3], const double direction[3]);
+
+}  // namespace packlab::render
