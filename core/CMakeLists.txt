@@ -9,6 +9,7 @@ add_library(packlab_core SHARED
   src/schema.cpp
   src/scene.cpp
   src/simulation.cpp
+  src/scene_run.cpp
   src/registry.cpp
   src/coordination.cpp
   src/version.cpp

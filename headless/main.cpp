@@ -24,6 +24,7 @@
 #include "packlab/protocol.hpp"
 #include "packlab/registry.hpp"
 #include "packlab/scene.hpp"
+#include "packlab/scene_run.hpp"
 #include "packlab/simulation.hpp"
 #ifdef PACKLAB_HAVE_RENDER
 #include "render_command.hpp"
@@ -111,9 +112,8 @@ struct RunArgs {
     int threads = 0;
 };
 
-// The files of a resumable run folder: the scene as given (a byte copy) and the --set overrides.
-const char* const resume_scene_file = "scene.toml";
-const char* const resume_overrides_file = "overrides.txt";
+using packlab::resume_overrides_file;
+using packlab::resume_scene_file;
 
 // Prints each result's scalars, one line each: what a user wants to see at the end of a run.
 void print_results(const std::vector<packlab::Result>& results) {
@@ -124,17 +124,6 @@ void print_results(const std::vector<packlab::Result>& results) {
                                      s.unit == "1" ? "" : s.unit);
         for (const auto& w : r.warnings) std::cout << "  warning: " << w << "\n";
     }
-}
-
-// The scene's [[metric]]s on the packing a run made, into DIR/results.json and CSVs.
-std::vector<packlab::Result> run_scene_metrics(const packlab::Scene& scene, const packlab::Registry& registry,
-                                               const packlab::Packing& packing, const std::string& out_dir) {
-    if (scene.metrics.empty()) return {};
-    auto results = packlab::run_metrics(registry, packing, scene.metrics);
-    packlab::write_results(out_dir, results);
-    print_results(results);
-    std::cout << "metrics written to " << (fs::path(out_dir) / "results.json").string() << "\n";
-    return results;
 }
 
 // The last step of a run: the report (slice.png, a chart per metric, index.html) in DIR. The data
@@ -170,68 +159,6 @@ int finish_run(const packlab::Scene& scene, const packlab::Registry& registry, c
     (void)out_dir;
 #endif
     return 0;
-}
-
-int run_protocol(const packlab::Scene& scene, const packlab::Registry& registry, const RunArgs& args,
-                 const std::string& out_dir, bool resuming) {
-    std::unique_ptr<packlab::Protocol> protocol = registry.make_protocol(scene.protocol_name);
-    // A fresh run records what it ran, so that `--resume DIR` alone can continue it. Written only
-    // now that the scene is valid; removed again if the protocol refuses its parameters and the
-    // folder holds nothing else.
-    const std::vector<fs::path> ours = {fs::path(out_dir) / resume_scene_file, fs::path(out_dir) / resume_overrides_file};
-    std::vector<fs::path> created;  // of ours, those that did not exist before
-    bool created_dir = false;
-    if (!resuming) {
-        for (const auto& s : args.sets)
-            if (s.find('\n') != std::string::npos)
-                throw packlab::UserError(fmt::format("--set '{}': a value with a line break cannot be recorded for "
-                                                     "--resume; put it in the scene file", s));
-        const std::string scene_bytes = read_whole_file(args.scene_path);
-        std::string overrides;
-        for (const auto& s : args.sets) overrides += s + "\n";
-        std::error_code ec;
-        if (!fs::exists(out_dir, ec)) {
-            if (!fs::create_directories(out_dir, ec) || ec)
-                throw packlab::UserError(fmt::format("{}: cannot create the output folder: {}", out_dir, ec.message()));
-            created_dir = true;
-        }
-        for (const auto& p : ours)
-            if (!fs::exists(p, ec)) created.push_back(p);
-        packlab::write_file_atomically(ours[0].string(), scene_bytes);
-        packlab::write_file_atomically(ours[1].string(), overrides);
-    }
-    packlab::ProtocolContext ctx;
-    ctx.scene = &scene;
-    ctx.params = &scene.protocol;
-    ctx.registry = &registry;
-    ctx.out_dir = out_dir;
-    ctx.resume_dir = resuming ? out_dir : std::string();
-    ctx.log = &std::cout;
-    ctx.terminal = isatty(STDERR_FILENO) != 0;
-    ctx.stop_requested = &g_stop_requested;
-    g_stop_requested.store(false);
-    try {
-        StopSignals signals;
-        protocol->run(ctx);
-    } catch (const packlab::UserError&) {
-        // Bad parameters are refused before the protocol writes anything: leave no trace either.
-        std::error_code ec;
-        std::size_t others = 0;
-        for (fs::directory_iterator it(out_dir, ec), end; !ec && it != end; it.increment(ec))
-            if (std::find(ours.begin(), ours.end(), it->path()) == ours.end()) ++others;
-        if (!resuming && !ec && others == 0) {
-            for (const auto& p : created) fs::remove(p, ec);
-            if (created_dir) fs::remove(out_dir, ec);
-        }
-        throw;
-    }
-    std::cout.flush();
-    if (g_stop_requested.load() || ctx.interrupted) {
-        std::cerr << fmt::format("packlab: stopped before the end; continue with: packlab run --resume {}\n", out_dir);
-        return 128 + SIGINT;
-    }
-    auto results = run_scene_metrics(scene, registry, ctx.result, out_dir);
-    return finish_run(scene, registry, ctx.result, std::move(results), out_dir);
 }
 
 int run_command(const RunArgs& args, const std::vector<std::string>& plugin_files) {
@@ -277,15 +204,30 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
     const int n_threads = a.threads > 0 ? a.threads : scene.threads;
     if (n_threads > 0) omp_set_num_threads(n_threads);
     std::cout << fmt::format("threads: {}\n", omp_get_max_threads());
+    packlab::SceneRunHooks hooks;
+    hooks.log = &std::cout;
+    hooks.terminal = isatty(STDERR_FILENO) != 0;
+    hooks.progress = make_progress();
+    packlab::SceneRunOutcome outcome;
     if (scene.protocol_name.empty()) {
-        if (resuming)
-            throw packlab::UserError(fmt::format("--resume: scene {} runs no [protocol]; only protocol runs can be "
-                                                 "resumed", a.scene_path));
-        const packlab::Packing packing = packlab::run_plain_job(scene, a.out_dir, make_progress(), std::cout);
-        auto results = run_scene_metrics(scene, registry, packing, a.out_dir);
-        return finish_run(scene, registry, packing, std::move(results), a.out_dir);
+        // The plain job is short and cannot be resumed: Ctrl-C ends it the default way.
+        outcome = packlab::run_scene(scene, registry, a.scene_path, a.sets, a.out_dir, resuming, hooks);
+    } else {
+        g_stop_requested.store(false);
+        hooks.stop_requested = &g_stop_requested;
+        StopSignals signals;
+        outcome = packlab::run_scene(scene, registry, a.scene_path, a.sets, a.out_dir, resuming, hooks);
     }
-    return run_protocol(scene, registry, a, a.out_dir, resuming);
+    std::cout.flush();
+    if (outcome.interrupted) {
+        std::cerr << fmt::format("packlab: stopped before the end; continue with: packlab run --resume {}\n", a.out_dir);
+        return 128 + SIGINT;
+    }
+    if (!outcome.results.empty()) {
+        print_results(outcome.results);
+        std::cout << "metrics written to " << (fs::path(a.out_dir) / "results.json").string() << "\n";
+    }
+    return finish_run(scene, registry, outcome.packing, std::move(outcome.results), a.out_dir);
 }
 
 // ---- analyze -----------------------------------------------------------------------------------------
