@@ -1,1 +1,57 @@
-# packlab-gui (Qt 5 + VTK) arrives with issue 6.
+# packlab-gui: Qt 5 + QVTKOpenGLNativeWidget (Debian's VTK Qt module is built against Qt 5;
+# RENDERING.md). It uses the render pipelines of core/render, never OSMesa or the GLX shim.
+find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets)
+find_package(VTK 9.1 REQUIRED COMPONENTS GUISupportQt RenderingOpenGL2 InteractionStyle ViewsContext2D
+  RenderingContextOpenGL2 ChartsCore RenderingFreeType RenderingAnnotation)
+
+set(CMAKE_AUTOMOC ON)
+# Everything but main(), so that the GUI tests drive the same window.
+add_library(packlab_gui_lib STATIC
+  vtk_canvas.cpp
+  packing_document.cpp
+  view3d_widget.cpp
+  slice_widget.cpp
+  chart_widget.cpp
+  param_form.cpp
+  run_worker.cpp
+  scene_panel.cpp
+  metrics_panel.cpp
+  compare_view.cpp
+  main_window.cpp
+)
+target_include_directories(packlab_gui_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(packlab_gui_lib PUBLIC packlab_render packlab_core Qt5::Widgets
+  VTK::GUISupportQt VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::ViewsContext2D VTK::ChartsCore
+  VTK::RenderingContextOpenGL2 VTK::RenderingFreeType VTK::RenderingAnnotation)
+vtk_module_autoinit(TARGETS packlab_gui_lib MODULES VTK::GUISupportQt VTK::RenderingOpenGL2 VTK::InteractionStyle
+  VTK::ViewsContext2D VTK::ChartsCore VTK::RenderingContextOpenGL2 VTK::RenderingFreeType VTK::RenderingContext2D)
+
+add_executable(packlab-gui main.cpp)
+target_link_libraries(packlab-gui PRIVATE packlab_gui_lib)
+install(TARGETS packlab-gui RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# GUI tests (label gui): QTest drives the window under Xvfb (Qt's offscreen platform has no GL;
+# RENDERING.md). One CTest test per test function, one X server at a time.
+if(PACKLAB_BUILD_TESTS)
+  enable_testing()
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+  find_program(PACKLAB_XVFB_RUN xvfb-run REQUIRED)
+  set(_gui_tests "${PROJECT_SOURCE_DIR}/tests/gui")
+  set(_gui_plugins "${PROJECT_BINARY_DIR}/tests/gui/plugins")
+  packlab_add_plugin(gui_test_radius_plugin "${_gui_tests}/fixtures/radius_metric.cpp"
+    OUTPUT_DIRECTORY "${_gui_plugins}" NO_INSTALL)
+  add_executable(test_gui "${_gui_tests}/test_gui.cpp")
+  target_link_libraries(test_gui PRIVATE packlab_gui_lib Qt5::Test)
+  target_compile_definitions(test_gui PRIVATE PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    PACKLAB_GUI_TEST_PLUGIN_DIR="${_gui_plugins}")
+  add_dependencies(test_gui gui_test_radius_plugin coordination voronoi vem)
+  foreach(_case opens_a_packing_in_3d slice_follows_the_slider picks_a_particle computes_a_metric_with_a_chart
+          scene_form_refuses_invalid_values runs_a_tiny_scene_to_the_end cancel_stops_within_a_second
+          corrupt_file_keeps_the_packing compares_two_packings exports_the_view_as_png colours_by_coordination
+          plugin_on_the_path_shows_up screenshot_for_the_readme)
+    add_test(NAME gui.${_case}
+      COMMAND ${PACKLAB_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_gui> ${_case})
+    set_tests_properties(gui.${_case} PROPERTIES LABELS gui TIMEOUT 300 RESOURCE_LOCK xvfb
+      ENVIRONMENT "OMP_WAIT_POLICY=passive;QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/tests/gui/config")
+  endforeach()
+endif()

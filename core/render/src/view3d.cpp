@@ -90,6 +90,22 @@ std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOp
         t->GetPositionCoordinate()->SetValue(0.5, 0.97);
         renderer->AddActor2D(t);
     }
+    if (by_species && detail::species_present(frame).size() > 1) {
+        // The legend: each species' name in its own colour, top left.
+        double y = 0.95;
+        for (int sp : detail::species_present(frame)) {
+            vtkNew<vtkTextActor> t;
+            t->SetInput(detail::species_name(frame, sp).c_str());
+            detail::style_text(t->GetTextProperty(), font, true);
+            const Rgb c = palette_color(sp);
+            t->GetTextProperty()->SetColor(c[0], c[1], c[2]);
+            t->GetTextProperty()->SetVerticalJustificationToTop();
+            t->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+            t->GetPositionCoordinate()->SetValue(0.02, y);
+            renderer->AddActor2D(t);
+            y -= 0.06;
+        }
+    }
     if (!by_species && o.color_bar) {
         vtkNew<vtkScalarBarActor> bar;
         bar->SetLookupTable(detail::make_lut(o.colormap, lo, hi));

@@ -1,0 +1,151 @@
+#include "compare_view.hpp"
+
+#include <QApplication>
+#include <QComboBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QListWidget>
+#include <QPushButton>
+#include <QSplitter>
+#include <QVBoxLayout>
+#include <fmt/format.h>
+#include <toml++/toml.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkRendererCollection.h>
+
+#include <set>
+
+#include "chart_widget.hpp"
+#include "packlab/render/chart.hpp"
+#include "vtk_canvas.hpp"
+
+namespace packlab::gui {
+
+namespace {
+// The series every metric plugin here reports, offered before any result exists.
+const char* const known_series[] = {"pore_size/exclusion_probability", "density_fluctuation/fluctuations",
+                                    "voronoi/histogram", "coordination/distribution"};
+}  // namespace
+
+CompareView::CompareView(const Registry& registry, QWidget* parent) : QWidget(parent), m_registry(registry) {
+    auto* outer = new QHBoxLayout(this);
+    auto* side = new QVBoxLayout;
+    side->addWidget(new QLabel(tr("Packings to compare:"), this));
+    m_list = new QListWidget(this);
+    m_list->setObjectName("compare_list");
+    side->addWidget(m_list, 1);
+    side->addWidget(new QLabel(tr("Series:"), this));
+    m_series = new QComboBox(this);
+    m_series->setObjectName("compare_series");
+    m_series->setEditable(false);
+    for (const char* s : known_series) {
+        const std::string metric = std::string(s).substr(0, std::string(s).find('/'));
+        if (registry.find(ComponentKind::metric, metric)) m_series->addItem(s);
+    }
+    side->addWidget(m_series);
+    auto* go = new QPushButton(tr("Compare"), this);
+    go->setObjectName("compare_button");
+    side->addWidget(go);
+    m_message = new QLabel(this);
+    m_message->setWordWrap(true);
+    side->addWidget(m_message);
+    outer->addLayout(side);
+    auto* views = new QSplitter(Qt::Vertical, this);
+    m_panels = new VtkCanvas(views);
+    m_chart = new ChartWidget(views);
+    views->addWidget(m_panels);
+    views->addWidget(m_chart);
+    outer->addWidget(views, 1);
+    connect(go, &QPushButton::clicked, this, [this] { compare(m_series->currentText()); });
+}
+
+void CompareView::set_documents(const std::vector<std::shared_ptr<PackingDocument>>& docs) {
+    std::set<const PackingDocument*> was_checked;
+    for (const auto& d : checked()) was_checked.insert(d.get());
+    m_docs = docs;
+    m_list->clear();
+    std::set<std::string> series;
+    for (const auto& d : m_docs) {
+        auto* item = new QListWidgetItem(QString::fromStdString(d->label), m_list);
+        item->setToolTip(QString::fromStdString(d->source));
+        item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
+        item->setCheckState(was_checked.count(d.get()) ? Qt::Checked : Qt::Unchecked);
+        for (const auto& r : d->results)
+            for (const auto& s : r.series) series.insert(r.metric + "/" + s.name);
+    }
+    for (const auto& s : series)
+        if (m_series->findText(QString::fromStdString(s)) < 0) m_series->addItem(QString::fromStdString(s));
+}
+
+void CompareView::set_checked(const std::vector<int>& indices) {
+    for (int i = 0; i < m_list->count(); ++i) m_list->item(i)->setCheckState(Qt::Unchecked);
+    for (int i : indices)
+        if (i >= 0 && i < m_list->count()) m_list->item(i)->setCheckState(Qt::Checked);
+}
+
+void CompareView::set_slice_options(const render::SliceOptions& options) { m_slice = options; }
+
+std::vector<std::shared_ptr<PackingDocument>> CompareView::checked() const {
+    std::vector<std::shared_ptr<PackingDocument>> out;
+    for (int i = 0; i < m_list->count() && i < static_cast<int>(m_docs.size()); ++i)
+        if (m_list->item(i)->checkState() == Qt::Checked) out.push_back(m_docs[static_cast<std::size_t>(i)]);
+    return out;
+}
+
+bool CompareView::compare(const QString& metric_series) {
+    const auto docs = checked();
+    if (docs.size() < 2) {
+        m_message->setText(tr("Tick two or more packings."));
+        return false;
+    }
+    const QStringList parts = metric_series.split('/');
+    if (parts.size() != 2) {
+        m_message->setText(tr("Choose a series (metric/series)."));
+        return false;
+    }
+    const std::string metric = parts[0].toStdString(), series = parts[1].toStdString();
+    QApplication::setOverrideCursor(Qt::WaitCursor);
+    try {
+        // Slices with one slab for all, one panel each.
+        std::vector<render::PanelItem> items;
+        for (const auto& d : docs) {
+            render::PanelItem item;
+            item.frame = d->frame;
+            item.options = m_slice;
+            item.options.color_by = "species";  // per-packing values have per-packing ranges
+            item.options.values.clear();
+            item.title = d->label;
+            items.push_back(std::move(item));
+        }
+        vtkRendererCollection* renderers = m_panels->render_window()->GetRenderers();
+        while (renderers->GetNumberOfItems() > 0) m_panels->render_window()->RemoveRenderer(renderers->GetFirstRenderer());
+        render::add_panel(m_panels->render_window(), items);
+        m_panels->redraw();
+
+        std::vector<render::Curve> curves;
+        render::ChartOptions options;
+        int color = 0;
+        for (const auto& d : docs) {
+            if (!d->result(metric)) {
+                const auto& info = m_registry.require(ComponentKind::metric, metric);
+                const toml::table none;
+                d->set_result(m_registry.make_metric(metric, info.schema.validate(none, "compare", metric))->compute(d->frame));
+            }
+            const Result& r = *d->result(metric);
+            if (curves.empty()) options = render::chart_options_for_series(r, series);
+            for (auto& c : render::curves_for_series(r, series, d->label, color)) curves.push_back(std::move(c));
+            ++color;
+        }
+        options.title = fmt::format("{} of {} packings", metric_series.toStdString(), docs.size());
+        m_chart->show_curves(curves, options);
+        m_message->setText(tr("%1 packings compared.").arg(docs.size()));
+    } catch (const std::exception& e) {
+        m_message->setText(QString::fromStdString(e.what()));
+        QApplication::restoreOverrideCursor();
+        return false;
+    }
+    QApplication::restoreOverrideCursor();
+    return true;
+}
+
+}  // namespace packlab::gui

@@ -1,0 +1,50 @@
+// Two or more packings side by side (Fig. 1 to 4 of the paper): their slices in one row of panels
+// with the same slab, and one metric series of each overlaid in one chart, a colour per packing.
+#pragma once
+#include <QWidget>
+#include <memory>
+#include <vector>
+
+#include "packing_document.hpp"
+#include "packlab/registry.hpp"
+#include "packlab/render/slice_view.hpp"
+
+class QComboBox;
+class QLabel;
+class QListWidget;
+
+namespace packlab::gui {
+
+class ChartWidget;
+class VtkCanvas;
+
+class CompareView : public QWidget {
+    Q_OBJECT
+public:
+    CompareView(const Registry& registry, QWidget* parent = nullptr);
+    // The documents that can be compared (every open one); keeps the checks of those still there.
+    void set_documents(const std::vector<std::shared_ptr<PackingDocument>>& docs);
+    void set_checked(const std::vector<int>& indices);
+    // Slab geometry and colouring for the panels (taken from the slice view).
+    void set_slice_options(const render::SliceOptions& options);
+    // Draws the panels and the overlaid curves of "metric/series"; a packing without that metric's
+    // result gets it computed with default parameters first. Message under the views on failure.
+    bool compare(const QString& metric_series);
+    VtkCanvas* panels() const { return m_panels; }
+    ChartWidget* chart() const { return m_chart; }
+    QComboBox* series_box() const { return m_series; }
+
+private:
+    std::vector<std::shared_ptr<PackingDocument>> checked() const;
+
+    const Registry& m_registry;
+    std::vector<std::shared_ptr<PackingDocument>> m_docs;
+    render::SliceOptions m_slice;
+    QListWidget* m_list;
+    QComboBox* m_series;
+    QLabel* m_message;
+    VtkCanvas* m_panels;
+    ChartWidget* m_chart;
+};
+
+}  // namespace packlab::gui

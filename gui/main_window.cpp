@@ -1,0 +1,331 @@
+#include "main_window.hpp"
+
+#include <QAction>
+#include <QApplication>
+#include <QComboBox>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QSettings>
+#include <QStatusBar>
+#include <QTabWidget>
+#include <QToolBar>
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "chart_widget.hpp"
+#include "compare_view.hpp"
+#include "metrics_panel.hpp"
+#include "packlab/error.hpp"
+#include "packlab/plugin_loader.hpp"
+#include "packlab/render/particle_values.hpp"
+#include "packlab/render/slice_view.hpp"
+#include "packlab/version.hpp"
+#include "scene_panel.hpp"
+#include "slice_widget.hpp"
+#include "view3d_widget.hpp"
+#include "vtk_canvas.hpp"
+
+namespace packlab::gui {
+
+namespace {
+constexpr int max_recent = 10;
+
+Registry discovered_registry(QString* problem) {
+    Registry registry;
+    try {
+        discover_plugins({}, registry);
+    } catch (const std::exception& e) {
+        // A broken plugin on the path must not keep the window from opening: say which, go on.
+        *problem = QString::fromStdString(e.what());
+    }
+    return registry;
+}
+}  // namespace
+
+MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+    QString plugin_problem;
+    m_registry = discovered_registry(&plugin_problem);
+    setWindowTitle(QString("packlab %1").arg(QString::fromStdString(version())));
+    resize(1280, 860);
+
+    m_tabs = new QTabWidget(this);
+    m_view3d = new View3DWidget(m_tabs);
+    m_slice = new SliceWidget(m_tabs);
+    m_metrics = new MetricsPanel(m_registry, m_tabs);
+    m_scene = new ScenePanel(m_registry, m_tabs);
+    m_compare = new CompareView(m_registry, m_tabs);
+    m_tabs->addTab(m_view3d, tr("3D"));
+    m_tabs->addTab(m_slice, tr("Slice"));
+    m_tabs->addTab(m_metrics, tr("Metrics"));
+    m_tabs->addTab(m_scene, tr("Run"));
+    m_tabs->addTab(m_compare, tr("Compare"));
+    setCentralWidget(m_tabs);
+
+    auto* bar = addToolBar(tr("View"));
+    bar->setObjectName("view_toolbar");
+    bar->addWidget(new QLabel(tr(" packing "), bar));
+    m_doc_box = new QComboBox(bar);
+    m_doc_box->setObjectName("document_choice");
+    m_doc_box->setMinimumContentsLength(24);
+    bar->addWidget(m_doc_box);
+    bar->addWidget(new QLabel(tr("  colour by "), bar));
+    m_color_box = new QComboBox(bar);
+    m_color_box->setObjectName("color_by");
+    for (const auto& q : render::particle_quantity_names()) m_color_box->addItem(QString::fromStdString(q));
+    bar->addWidget(m_color_box);
+
+    QMenu* file = menuBar()->addMenu(tr("&File"));
+    file->addAction(tr("&Open Packing or Scene..."), this, [this] { open_dialog(false); }, QKeySequence::Open);
+    file->addAction(tr("Open Run &Folder..."), this, [this] { open_dialog(true); });
+    m_recent_menu = file->addMenu(tr("Open &Recent"));
+    file->addSeparator();
+    file->addAction(tr("&Export View as PNG..."), this, [this] { export_dialog(); }, QKeySequence(tr("Ctrl+E")));
+    file->addSeparator();
+    file->addAction(tr("&Quit"), this, &QWidget::close, QKeySequence::Quit);
+    QMenu* run = menuBar()->addMenu(tr("&Run"));
+    run->addAction(tr("&Run Scene"), this, [this] {
+        show_tab("Run");
+        m_scene->start_run();
+    }, QKeySequence(tr("Ctrl+R")));
+    run->addAction(tr("&Cancel"), m_scene, &ScenePanel::cancel_run, QKeySequence(tr("Ctrl+.")));
+    QMenu* help = menuBar()->addMenu(tr("&Help"));
+    help->addAction(tr("&Plugins"), this, [this] {
+        QString text;
+        for (const auto& p : m_registry.plugins())
+            text += QString("%1 %2: %3\n  %4\n").arg(QString::fromStdString(p.id), QString::fromStdString(p.version),
+                                                    QString::fromStdString(p.summary), QString::fromStdString(p.file));
+        auto* box = new QMessageBox(QMessageBox::Information, tr("Plugins"), text.isEmpty() ? tr("none loaded") : text,
+                                    QMessageBox::Ok, this);
+        box->setAttribute(Qt::WA_DeleteOnClose);
+        box->open();
+    });
+    rebuild_recent_menu();
+
+    connect(m_doc_box, qOverload<int>(&QComboBox::activated), this, [this](int i) { select_document(i); });
+    connect(m_color_box, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] { refresh_views(true); });
+    connect(m_slice, &SliceWidget::geometry_changed, this, [this] { refresh_slice(); });
+    connect(m_view3d, &View3DWidget::particle_picked, this, [this](long i) { show_pick(i); });
+    connect(m_metrics, &MetricsPanel::computed, this, [this] { m_compare->set_documents(m_docs); });
+    connect(m_metrics, &MetricsPanel::failed, this, [this](const QString& m) { statusBar()->showMessage(m, 10000); });
+    connect(m_scene, &ScenePanel::live_document, this, [this](std::shared_ptr<PackingDocument> doc) {
+        add_document(std::move(doc), true);
+    });
+    connect(m_scene, &ScenePanel::run_finished, this, [this](std::shared_ptr<PackingDocument> doc) {
+        add_document(std::move(doc), true);
+        m_live.reset();
+        statusBar()->showMessage(tr("run finished"), 10000);
+    });
+    connect(m_scene, &ScenePanel::run_stopped, this, [this](bool, const QString& message) {
+        m_live.reset();  // the last snapshot stays open as an ordinary packing
+        statusBar()->showMessage(message, 20000);
+    });
+
+    statusBar()->showMessage(plugin_problem.isEmpty()
+                                 ? tr("%1 plugins loaded").arg(m_registry.plugins().size())
+                                 : tr("plugin problem: %1").arg(plugin_problem));
+}
+
+MainWindow::~MainWindow() = default;
+
+std::shared_ptr<PackingDocument> MainWindow::current_document() const {
+    return m_current >= 0 ? m_docs[static_cast<std::size_t>(m_current)] : nullptr;
+}
+
+void MainWindow::show_error(const QString& title, const QString& message) {
+    m_last_error = message;
+    // Non-blocking, so scripts and tests go on; the window stays as it was.
+    auto* box = new QMessageBox(QMessageBox::Critical, title, message, QMessageBox::Ok, this);
+    box->setObjectName("error_dialog");
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->open();
+    statusBar()->showMessage(message, 20000);
+}
+
+bool MainWindow::open_path(const QString& path) {
+    const std::string p = path.toStdString();
+    try {
+        if (QFileInfo(path).suffix() == "toml") {
+            m_scene->load_scene(p);
+            show_tab("Run");
+        } else {
+            auto doc = open_document(p);
+            add_document(std::move(doc), false);
+        }
+    } catch (const std::exception& e) {
+        show_error(tr("Cannot open %1").arg(QFileInfo(path).fileName()), QString::fromStdString(e.what()));
+        return false;
+    }
+    remember_recent(QFileInfo(path).absoluteFilePath());
+    statusBar()->showMessage(tr("opened %1").arg(path), 5000);
+    return true;
+}
+
+void MainWindow::add_document(std::shared_ptr<PackingDocument> doc, bool replace_live) {
+    int index = -1;
+    if (replace_live && m_live) {
+        for (std::size_t i = 0; i < m_docs.size(); ++i)
+            if (m_docs[i] == m_live) index = static_cast<int>(i);
+    }
+    if (index >= 0) {
+        m_docs[static_cast<std::size_t>(index)] = doc;
+        m_doc_box->setItemText(index, QString::fromStdString(doc->label));
+    } else {
+        m_docs.push_back(doc);
+        index = static_cast<int>(m_docs.size()) - 1;
+        m_doc_box->addItem(QString::fromStdString(doc->label));
+    }
+    m_doc_box->setItemData(index, QString::fromStdString(doc->source), Qt::ToolTipRole);
+    if (replace_live) m_live = doc;
+    // A live update keeps the user's camera; a new packing gets the default view.
+    const bool keep_camera = replace_live && m_current == index;
+    m_current = index;
+    m_doc_box->setCurrentIndex(index);
+    m_compare->set_documents(m_docs);
+    refresh_views(keep_camera);
+}
+
+void MainWindow::select_document(int index) {
+    if (index < 0 || index >= static_cast<int>(m_docs.size())) return;
+    m_current = index;
+    refresh_views(false);
+}
+
+void MainWindow::set_color_by(const QString& quantity) {
+    const int index = m_color_box->findText(quantity);
+    if (index >= 0) m_color_box->setCurrentIndex(index);
+}
+
+void MainWindow::show_tab(const QString& name) {
+    for (int i = 0; i < m_tabs->count(); ++i)
+        if (m_tabs->tabText(i) == name) m_tabs->setCurrentIndex(i);
+}
+
+void MainWindow::refresh_views(bool keep_camera) {
+    const auto doc = current_document();
+    if (!doc) return;
+    const std::string quantity = m_color_box->currentText().toStdString();
+    render::View3DOptions o;
+    try {
+        if (quantity != "species") {
+            o.values = doc->values_of(quantity, m_registry);
+            o.color_by = render::particle_quantity_label(quantity);
+        }
+        m_view3d->show_frame(doc->frame, o, keep_camera);
+    } catch (const std::exception& e) {
+        // A quantity that cannot be computed here (e.g. Voronoi of a lattice): back to species.
+        show_error(tr("Cannot colour by %1").arg(QString::fromStdString(quantity)), QString::fromStdString(e.what()));
+        m_color_box->blockSignals(true);
+        m_color_box->setCurrentIndex(0);
+        m_color_box->blockSignals(false);
+        m_view3d->show_frame(doc->frame, render::View3DOptions{}, keep_camera);
+    }
+    m_view3d->set_info(tr("%1: %2 particles, box edge %3. Click a particle to pick it.")
+                           .arg(QString::fromStdString(doc->label))
+                           .arg(doc->frame.size())
+                           .arg(QString::fromStdString(render::format_length(doc->frame.box_edge))));
+    refresh_slice();
+    m_metrics->set_document(doc);
+    m_compare->set_slice_options(m_slice->geometry());
+}
+
+void MainWindow::refresh_slice() {
+    const auto doc = current_document();
+    if (!doc) return;
+    render::SliceOptions colors;
+    const std::string quantity = m_color_box->currentText().toStdString();
+    if (quantity != "species" && doc->values.count(quantity)) {
+        colors.color_by = render::particle_quantity_label(quantity);
+        colors.values = doc->values.at(quantity);
+    }
+    m_slice->show_frame(doc->frame, colors);
+    m_compare->set_slice_options(m_slice->geometry());
+}
+
+void MainWindow::show_pick(long index) {
+    const auto doc = current_document();
+    if (!doc || index < 0) {
+        statusBar()->showMessage(tr("no particle there"), 3000);
+        return;
+    }
+    const Frame& f = doc->frame;
+    const auto i = static_cast<std::size_t>(index);
+    const int sp = f.species[i];
+    const std::string species = sp < static_cast<int>(f.species_names.size()) ? f.species_names[static_cast<std::size_t>(sp)]
+                                                                               : std::to_string(sp + 1);
+    QString cn = "?", cell = "?";
+    try {
+        cn = QString::number(doc->values_of("coordination", m_registry)[i]);
+    } catch (const std::exception& e) {
+        cn = QString("n/a (%1)").arg(e.what());
+    }
+    try {
+        const double rel = doc->values_of("voronoi", m_registry)[i];
+        const double mean_cell = std::pow(f.box_edge, 3) / static_cast<double>(f.size());
+        cell = QString("%1 m^3 (%2 of the mean)").arg(rel * mean_cell, 0, 'g', 4).arg(rel, 0, 'f', 3);
+    } catch (const std::exception& e) {
+        cell = QString("n/a (%1)").arg(e.what());
+    }
+    m_view3d->set_info(tr("particle id %1, species %2, radius %3 (%4 r_S), contacts %5, Voronoi cell %6")
+                           .arg(f.id[i])
+                           .arg(QString::fromStdString(species))
+                           .arg(QString::fromStdString(render::format_length(f.radius[i])))
+                           .arg(f.radius[i] / f.reference_radius, 0, 'f', 3)
+                           .arg(cn, cell));
+}
+
+bool MainWindow::export_view(const QString& png_path) {
+    QImage image;
+    QWidget* tab = m_tabs->currentWidget();
+    if (tab == m_view3d) image = m_view3d->canvas()->snapshot();
+    else if (tab == m_slice) image = m_slice->canvas()->snapshot();
+    else if (tab == m_metrics) image = m_metrics->chart()->canvas()->snapshot();
+    else if (tab == m_scene) image = m_scene->history_chart()->canvas()->snapshot();
+    else image = m_compare->grab().toImage();
+    // Save beside and rename, so a failed write never leaves half a file.
+    const QString temp = png_path + ".tmp.png";
+    if (image.isNull() || !image.save(temp, "PNG") || (QFile::exists(png_path) && !QFile::remove(png_path)) ||
+        !QFile::rename(temp, png_path)) {
+        QFile::remove(temp);
+        show_error(tr("Export failed"), tr("%1: the view could not be written as PNG").arg(png_path));
+        return false;
+    }
+    statusBar()->showMessage(tr("wrote %1").arg(png_path), 5000);
+    return true;
+}
+
+void MainWindow::open_dialog(bool folder) {
+    const QString path =
+        folder ? QFileDialog::getExistingDirectory(this, tr("Open a run folder"))
+               : QFileDialog::getOpenFileName(this, tr("Open a packing or a scene"), QString(),
+                                              tr("Packings and scenes (*.packing *.data *.lammps *.xyz *.extxyz *.toml);;"
+                                                 "All files (*)"));
+    if (!path.isEmpty()) open_path(path);
+}
+
+void MainWindow::export_dialog() {
+    const QString path = QFileDialog::getSaveFileName(this, tr("Export the view as PNG"), "view.png", tr("PNG (*.png)"));
+    if (!path.isEmpty()) export_view(path.endsWith(".png") ? path : path + ".png");
+}
+
+void MainWindow::remember_recent(const QString& path) {
+    QSettings settings("packlab", "packlab-gui");
+    QStringList recent = settings.value("recent").toStringList();
+    recent.removeAll(path);
+    recent.prepend(path);
+    while (recent.size() > max_recent) recent.removeLast();
+    settings.setValue("recent", recent);
+    rebuild_recent_menu();
+}
+
+void MainWindow::rebuild_recent_menu() {
+    m_recent_menu->clear();
+    const QStringList recent = QSettings("packlab", "packlab-gui").value("recent").toStringList();
+    for (const QString& path : recent) m_recent_menu->addAction(path, this, [this, path] { open_path(path); });
+    m_recent_menu->setEnabled(!recent.isEmpty());
+}
+
+}  // namespace packlab::gui

@@ -1,0 +1,77 @@
+// packlab-gui's window: open packings, scenes and run folders; the 3D view with picking, the slice
+// view, metrics with charts, the scene editor and runner, and side-by-side comparison in tabs.
+#pragma once
+#include <QMainWindow>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "packing_document.hpp"
+#include "packlab/registry.hpp"
+
+class QComboBox;
+class QMenu;
+class QTabWidget;
+
+namespace packlab::gui {
+
+class CompareView;
+class MetricsPanel;
+class ScenePanel;
+class SliceWidget;
+class View3DWidget;
+
+class MainWindow : public QMainWindow {
+    Q_OBJECT
+public:
+    // Plugins are discovered as by packlab (PACKLAB_PLUGIN_PATH, then the build's or install's folder).
+    explicit MainWindow(QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    // Opens a packing file, a run folder or a scene (*.toml). On failure shows an error dialog
+    // (non-blocking), keeps what was open and returns false.
+    bool open_path(const QString& path);
+    // Writes the current tab's view (3D, slice, chart, run history, comparison) as a PNG.
+    bool export_view(const QString& png_path);
+    void set_color_by(const QString& quantity);
+    void show_tab(const QString& name);  // "3D", "Slice", "Metrics", "Run", "Compare"
+
+    const Registry& registry() const { return m_registry; }
+    std::shared_ptr<PackingDocument> current_document() const;
+    const std::vector<std::shared_ptr<PackingDocument>>& documents() const { return m_docs; }
+    View3DWidget* view3d() const { return m_view3d; }
+    SliceWidget* slice() const { return m_slice; }
+    MetricsPanel* metrics() const { return m_metrics; }
+    ScenePanel* scene_panel() const { return m_scene; }
+    CompareView* compare() const { return m_compare; }
+    QString last_error() const { return m_last_error; }
+
+private:
+    void add_document(std::shared_ptr<PackingDocument> doc, bool replace_live);
+    void select_document(int index);
+    void refresh_views(bool keep_camera);
+    void refresh_slice();
+    void show_error(const QString& title, const QString& message);
+    void show_pick(long index);
+    void remember_recent(const QString& path);
+    void rebuild_recent_menu();
+    void open_dialog(bool folder);
+    void export_dialog();
+
+    Registry m_registry;
+    std::vector<std::shared_ptr<PackingDocument>> m_docs;
+    std::shared_ptr<PackingDocument> m_live;  // the running scene's latest snapshot, replaced in place
+    int m_current = -1;
+    QTabWidget* m_tabs;
+    View3DWidget* m_view3d;
+    SliceWidget* m_slice;
+    MetricsPanel* m_metrics;
+    ScenePanel* m_scene;
+    CompareView* m_compare;
+    QComboBox* m_doc_box;
+    QComboBox* m_color_box;
+    QMenu* m_recent_menu;
+    QString m_last_error;
+};
+
+}  // namespace packlab::gui

@@ -1,0 +1,58 @@
+#include "run_worker.hpp"
+
+#include <QMetaType>
+#include <fmt/format.h>
+#include <sstream>
+
+#include "packlab/error.hpp"
+#include "packlab/scene.hpp"
+
+Q_DECLARE_METATYPE(std::shared_ptr<const packlab::StageSnapshot>)
+Q_DECLARE_METATYPE(std::shared_ptr<const packlab::SceneRunOutcome>)
+
+namespace packlab::gui {
+
+void register_run_types() {
+    qRegisterMetaType<std::shared_ptr<const packlab::StageSnapshot>>();
+    qRegisterMetaType<std::shared_ptr<const packlab::SceneRunOutcome>>();
+}
+
+RunWorker::RunWorker(const Registry& registry, RunRequest request, const std::atomic<bool>* stop)
+    : m_registry(registry), m_request(std::move(request)), m_stop(stop) {}
+
+void RunWorker::run() {
+    std::ostringstream log;
+    std::size_t sent = 0;
+    auto flush_log = [&] {
+        const std::string text = log.str();
+        if (text.size() > sent) {
+            emit log_text(QString::fromStdString(text.substr(sent)));
+            sent = text.size();
+        }
+    };
+    try {
+        const Scene scene = load_scene(m_request.scene_path, m_request.overrides, &m_registry);
+        SceneRunHooks hooks;
+        hooks.log = &log;
+        hooks.stop_requested = m_stop;
+        hooks.progress = [&](const std::string& stage, std::int64_t step, std::int64_t of, const Diagnostics&, double) {
+            emit progress(of > 0 ? static_cast<double>(step) / static_cast<double>(of) : 0.0,
+                          QString::fromStdString(fmt::format("{}: step {} of {}", stage, step, of)));
+            flush_log();
+        };
+        hooks.on_snapshot = [&](const StageSnapshot& shot) {
+            emit progress(shot.fraction, QString::fromStdString(shot.what));
+            emit snapshot(std::make_shared<const StageSnapshot>(shot));
+            flush_log();
+        };
+        auto outcome = std::make_shared<SceneRunOutcome>(
+            run_scene(scene, m_registry, m_request.scene_path, m_request.overrides, m_request.out_dir, false, hooks));
+        flush_log();
+        emit finished(outcome);
+    } catch (const std::exception& e) {
+        flush_log();
+        emit failed(QString::fromStdString(e.what()));
+    }
+}
+
+}  // namespace packlab::gui

@@ -1,0 +1,303 @@
+#include "scene_panel.hpp"
+
+#include <QDir>
+#include <QFileInfo>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QMessageBox>
+#include <QPlainTextEdit>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSplitter>
+#include <QVBoxLayout>
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <filesystem>
+
+#include "chart_widget.hpp"
+#include "packlab/error.hpp"
+#include "packlab/render/chart.hpp"
+#include "packlab/scene.hpp"
+#include "param_form.hpp"
+#include "run_worker.hpp"
+
+namespace fs = std::filesystem;
+
+namespace packlab::gui {
+
+ScenePanel::ScenePanel(const Registry& registry, QWidget* parent) : QWidget(parent), m_registry(registry) {
+    auto* outer = new QHBoxLayout(this);
+    auto* splitter = new QSplitter(Qt::Horizontal, this);
+    outer->addWidget(splitter);
+
+    auto* left = new QWidget(splitter);
+    auto* layout = new QVBoxLayout(left);
+    m_title = new QLabel(tr("No scene open (File > Open Scene)."), left);
+    m_title->setWordWrap(true);
+    layout->addWidget(m_title);
+    auto* out_row = new QHBoxLayout;
+    out_row->addWidget(new QLabel(tr("output folder"), left));
+    m_out_dir = new QLineEdit(left);
+    m_out_dir->setObjectName("output_dir");
+    m_out_dir->setToolTip(tr("Where the run writes its packings, history.csv, run.json and results.json"));
+    out_row->addWidget(m_out_dir, 1);
+    layout->addLayout(out_row);
+    auto* scroll = new QScrollArea(left);
+    scroll->setWidgetResizable(true);
+    m_forms_box = new QWidget(scroll);
+    m_forms_layout = new QVBoxLayout(m_forms_box);
+    m_forms_layout->addStretch(1);
+    scroll->setWidget(m_forms_box);
+    layout->addWidget(scroll, 1);
+    auto* buttons = new QHBoxLayout;
+    m_run = new QPushButton(tr("Run"), left);
+    m_run->setObjectName("run_button");
+    m_cancel = new QPushButton(tr("Cancel"), left);
+    m_cancel->setObjectName("cancel_button");
+    m_cancel->setEnabled(false);
+    m_run->setEnabled(false);
+    buttons->addWidget(m_run);
+    buttons->addWidget(m_cancel);
+    layout->addLayout(buttons);
+    m_progress = new QProgressBar(left);
+    m_progress->setRange(0, 1000);
+    m_progress->setValue(0);
+    layout->addWidget(m_progress);
+    m_status = new QLabel(left);
+    m_status->setObjectName("run_status");
+    m_status->setWordWrap(true);
+    m_status->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    layout->addWidget(m_status);
+
+    auto* right = new QSplitter(Qt::Vertical, splitter);
+    m_history = new ChartWidget(right);
+    m_history->clear(tr("The VEM history (CN and maximum overlap per stage) appears here while a scene runs."));
+    m_log = new QPlainTextEdit(right);
+    m_log->setReadOnly(true);
+    m_log->setMaximumBlockCount(5000);
+    right->addWidget(m_history);
+    right->addWidget(m_log);
+    splitter->addWidget(left);
+    splitter->addWidget(right);
+    splitter->setStretchFactor(1, 1);
+
+    connect(m_run, &QPushButton::clicked, this, [this] { start_run(); });
+    connect(m_cancel, &QPushButton::clicked, this, &ScenePanel::cancel_run);
+}
+
+ScenePanel::~ScenePanel() {
+    if (m_thread) {
+        m_stop = true;
+        m_thread->quit();
+        m_thread->wait();
+    }
+}
+
+void ScenePanel::load_scene(const std::string& path) {
+    if (running()) throw UserError("a scene is running: cancel it before opening another");
+    const Scene scene = packlab::load_scene(path, {}, &m_registry);  // throws the loader's message
+    toml::table root = toml::parse_file(path);
+
+    for (auto& [name, form] : m_forms) form->deleteLater();
+    m_forms.clear();
+    m_overrides.clear();
+    m_scene_path = path;
+    m_scene_name = scene.name.empty() ? fs::path(path).stem().string() : scene.name;
+
+    auto add_form = [&](const Schema& schema, const std::string& section) {
+        const toml::table* given = root[section].as_table();
+        auto* form = new ParamForm(schema, QString("[%1]").arg(QString::fromStdString(section)), given, m_forms_box);
+        connect(form, &ParamForm::edited, this, [this, section](const QString& key, const QString& literal) {
+            on_edited(section, key.toStdString(), literal.toStdString());
+        });
+        m_forms_layout->insertWidget(m_forms_layout->count() - 1, form);
+        m_forms[section] = form;
+    };
+    // The sections that apply: a protocol builds its own particles and box, the plain job uses them.
+    const std::vector<std::string> sections =
+        scene.protocol_name.empty()
+            ? std::vector<std::string>{"scene", "box", "damping", "integrator", "start", "relax", "output"}
+            : std::vector<std::string>{"scene", "protocol", "damping", "integrator", "output"};
+    for (const auto& section : sections) {
+        if (section == "protocol") {
+            add_form(m_registry.require(ComponentKind::protocol, scene.protocol_name).schema, "protocol");
+            continue;
+        }
+        for (const auto& schema : scene_schemas())
+            if (schema.component() == section) add_form(schema, section);
+    }
+    QString title = QString("<b>%1</b><br>%2").arg(QString::fromStdString(m_scene_name), QString::fromStdString(path));
+    if (scene.protocol_name.empty())
+        title += tr("<br>%1 species; [[species]], [[contact]] and [[metric]] tables are edited in the file.")
+                     .arg(scene.species.size());
+    else
+        title += tr("<br>protocol %1; %2 metrics after the run ([[metric]] tables are edited in the file).")
+                     .arg(QString::fromStdString(scene.protocol_name))
+                     .arg(scene.metrics.size());
+    m_title->setText(title);
+    if (m_out_dir->text().isEmpty())
+        m_out_dir->setText(QDir::current().filePath(QString("out/%1-gui").arg(QString::fromStdString(m_scene_name))));
+    m_run->setEnabled(true);
+    m_status->setText(tr("Scene valid. Edit values (hover a name for its unit, range and doc), then Run."));
+}
+
+std::vector<std::string> ScenePanel::overrides_with(const std::string& dotted, const std::string& literal) const {
+    std::vector<std::string> out;
+    for (const auto& [k, v] : m_overrides)
+        if (k != dotted) out.push_back(k + "=" + v);
+    if (!dotted.empty()) out.push_back(dotted + "=" + literal);
+    return out;
+}
+
+std::vector<std::string> ScenePanel::overrides() const { return overrides_with("", ""); }
+
+void ScenePanel::on_edited(const std::string& section, const std::string& key, const std::string& literal) {
+    ParamForm* form = m_forms.at(section);
+    const std::string dotted = section + "." + key;
+    try {
+        packlab::load_scene(m_scene_path, overrides_with(dotted, literal), &m_registry);
+        m_overrides[dotted] = literal;
+        form->mark(key, {});
+    } catch (const std::exception& e) {
+        // Refused: the previous value stays in force; the editor shows why.
+        form->mark(key, QString::fromStdString(e.what()));
+    }
+    bool problems = false;
+    for (const auto& [name, f] : m_forms) problems = problems || f->has_problems();
+    m_run->setEnabled(!problems && !running());
+    m_status->setText(problems ? tr("Fix the values marked in red to run.") : tr("Scene valid."));
+}
+
+QString ScenePanel::edit(const std::string& section, const std::string& key, const QString& text) {
+    ParamForm* f = form(section);
+    if (!f || !f->set_text(key, text))
+        return tr("no editor for %1.%2").arg(QString::fromStdString(section), QString::fromStdString(key));
+    return f->problem(key);  // set_text ran on_edited synchronously
+}
+
+ParamForm* ScenePanel::form(const std::string& section) const {
+    const auto it = m_forms.find(section);
+    return it == m_forms.end() ? nullptr : it->second;
+}
+
+void ScenePanel::set_output_dir(const QString& dir) { m_out_dir->setText(dir); }
+QString ScenePanel::output_dir() const { return m_out_dir->text(); }
+
+void ScenePanel::set_running(bool on) {
+    m_run->setEnabled(!on && !m_scene_path.empty());
+    m_cancel->setEnabled(on);
+    m_out_dir->setEnabled(!on);
+    m_forms_box->setEnabled(!on);
+    emit running_changed(on);
+}
+
+bool ScenePanel::start_run() {
+    if (running() || m_scene_path.empty()) return false;
+    const std::string out = m_out_dir->text().trimmed().toStdString();
+    if (out.empty()) {
+        m_status->setText(tr("Give an output folder."));
+        return false;
+    }
+    std::error_code ec;
+    if (fs::exists(out, ec) && !fs::is_empty(out, ec)) {
+        // Never overwrite a folder's contents without asking.
+        const auto answer = QMessageBox::question(
+            this, tr("Output folder not empty"),
+            tr("%1 already holds files; the run overwrites its packings and logs. Continue?").arg(QString::fromStdString(out)));
+        if (answer != QMessageBox::Yes) return false;
+    }
+    m_run_dir = out;
+    m_stop = false;
+    m_log->clear();
+    m_progress->setValue(0);
+    m_history->clear(tr("waiting for the first stage..."));
+    m_last_stage.clear();
+    m_status->setText(tr("Running into %1 ...").arg(QString::fromStdString(out)));
+
+    m_thread = new QThread(this);
+    auto* worker = new RunWorker(m_registry, RunRequest{m_scene_path, overrides(), out}, &m_stop);
+    worker->moveToThread(m_thread);
+    connect(m_thread, &QThread::started, worker, &RunWorker::run);
+    connect(worker, &RunWorker::log_text, this, [this](const QString& text) {
+        m_log->moveCursor(QTextCursor::End);
+        m_log->insertPlainText(text);
+    });
+    connect(worker, &RunWorker::progress, this, [this](double fraction, const QString& what) {
+        m_progress->setValue(static_cast<int>(1000 * fraction));
+        m_status->setText(tr("Running: %1").arg(what));
+    });
+    connect(worker, &RunWorker::snapshot, this, [this](const std::shared_ptr<const StageSnapshot>& shot) {
+        m_last_stage = QString::fromStdString(shot->what);
+        try {
+            auto doc = document_from_packing(shot->state, m_scene_name + " (" + shot->what + ")", m_run_dir);
+            emit live_document(doc);
+        } catch (const std::exception& e) {
+            m_status->setText(QString::fromStdString(e.what()));
+        }
+        refresh_history();
+    });
+    auto done = [this, worker] {
+        worker->deleteLater();
+        m_thread->quit();
+        m_thread->wait();
+        m_thread->deleteLater();
+        m_thread = nullptr;
+        set_running(false);
+    };
+    connect(worker, &RunWorker::finished, this, [this, done](const std::shared_ptr<const SceneRunOutcome>& outcome) {
+        done();
+        refresh_history();
+        if (outcome->interrupted) {
+            const QString msg = tr("Cancelled. Kept: the last finished stage (%1). Continue with: packlab run --resume %2")
+                                    .arg(m_last_stage.isEmpty() ? tr("none") : m_last_stage, QString::fromStdString(m_run_dir));
+            m_status->setText(msg);
+            emit run_stopped(true, msg);
+            return;
+        }
+        m_progress->setValue(1000);
+        try {
+            auto doc = document_from_packing(outcome->packing, m_scene_name, m_run_dir);
+            doc->results = outcome->results;
+            if (fs::is_regular_file(fs::path(m_run_dir) / "history.csv"))
+                doc->history = render::read_vem_history((fs::path(m_run_dir) / "history.csv").string());
+            m_status->setText(tr("Finished: outputs in %1").arg(QString::fromStdString(m_run_dir)));
+            emit run_finished(doc);
+        } catch (const std::exception& e) {
+            m_status->setText(QString::fromStdString(e.what()));
+            emit run_stopped(false, QString::fromStdString(e.what()));
+        }
+    });
+    connect(worker, &RunWorker::failed, this, [this, done](const QString& message) {
+        done();
+        m_status->setText(tr("Failed: %1").arg(message));
+        emit run_stopped(false, message);
+    });
+    set_running(true);
+    m_thread->start();
+    return true;
+}
+
+void ScenePanel::cancel_run() {
+    if (!running()) return;
+    m_stop = true;
+    m_status->setText(tr("Cancelling: the stage in progress is discarded ..."));
+}
+
+void ScenePanel::refresh_history() {
+    const fs::path csv = fs::path(m_run_dir) / "history.csv";
+    std::error_code ec;
+    if (!fs::is_regular_file(csv, ec)) return;
+    try {
+        const Result history = render::read_vem_history(csv.string());
+        if (history.series.empty() || history.series.front().rows.empty()) return;
+        m_history->show_curves(render::curves_for_series(history, "history", m_scene_name),
+                               render::chart_options_for_series(history, "history"));
+    } catch (const std::exception& e) {
+        m_history->clear(QString::fromStdString(e.what()));
+    }
+}
+
+}  // namespace packlab::gui

@@ -1,0 +1,33 @@
+// A Qt widget that shows one VTK render window, prepared as the headless canvas is (RENDERING.md):
+// no multisampling, and glDepthFunc(GL_LEQUAL) before every render, without which the entries of
+// VTK's legend boxes silently vanish.
+#pragma once
+#include <QImage>
+#include <QVTKOpenGLNativeWidget.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkSmartPointer.h>
+
+class vtkRenderer;
+
+namespace packlab::gui {
+
+class VtkCanvas : public QVTKOpenGLNativeWidget {
+    Q_OBJECT
+public:
+    explicit VtkCanvas(QWidget* parent = nullptr);
+    vtkGenericOpenGLRenderWindow* render_window() const { return m_window; }
+    // Removes every renderer, then adds one that fills the window, and returns it.
+    vtkRenderer* fresh_renderer();
+    // Renders now if the widget is visible (else at its next paint).
+    void redraw();
+    // What the widget shows, as an image (renders first).
+    QImage snapshot();
+
+private:
+    vtkSmartPointer<vtkGenericOpenGLRenderWindow> m_window;
+};
+
+// The surface format every canvas needs; set as Qt's default before the QApplication exists.
+void set_default_surface_format();
+
+}  // namespace packlab::gui

@@ -1,0 +1,393 @@
+// packlab-gui driven with QTest under Xvfb (label gui): open packings, move the slice, pick, compute
+// metrics, run and cancel scenes, compare, export; every view checked for the particles' colours
+// where they are expected, not only for "not blank".
+#include <QApplication>
+#include <QComboBox>
+#include <QDir>
+#include <QElapsedTimer>
+#include <QFile>
+#include <QImage>
+#include <QLabel>
+#include <QMessageBox>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QSlider>
+#include <QStandardPaths>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QTest>
+#include <vtkGenericOpenGLRenderWindow.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "chart_widget.hpp"
+#include "compare_view.hpp"
+#include "main_window.hpp"
+#include "metrics_panel.hpp"
+#include "packlab/box.hpp"
+#include "packlab/packing.hpp"
+#include "packlab/placement.hpp"
+#include "packlab/random.hpp"
+#include "packlab/render/slice_view.hpp"
+#include "packlab/render/style.hpp"
+#include "packlab/simulation.hpp"
+#include "packlab/state.hpp"
+#include "param_form.hpp"
+#include "run_worker.hpp"
+#include "scene_panel.hpp"
+#include "slice_widget.hpp"
+#include "view3d_widget.hpp"
+#include "vtk_canvas.hpp"
+
+namespace fs = std::filesystem;
+using namespace packlab;
+using packlab::gui::MainWindow;
+
+namespace {
+
+constexpr double r_s = 2.5e-7;  // the paper's structural radius, m
+
+// A random packing of two species (radius r_S and 0.7 r_S) at volume fraction 0.3, no overlaps.
+Packing two_species_packing(std::int64_t n0, std::int64_t n1, std::uint64_t seed) {
+    // 4/3 pi r^3 in units of r_S, for r = 1 and 0.7.
+    const double v = static_cast<double>(n0) * 4.18879 + static_cast<double>(n1) * 4.18879 * 0.343;
+    const double edge = std::cbrt(v / 0.3);
+    State state;
+    Random rng(seed);
+    place_random(state, PeriodicBox(edge), {{0, n0, 1.0, 1.0}, {1, n1, 0.7, 0.343}}, rng);
+    return packing_from_state(state, edge, r_s, {"S", "T"}, {2500.0, 2500.0});
+}
+
+std::string write_packing_file(const QTemporaryDir& dir, const std::string& name, const Packing& p) {
+    const std::string path = dir.filePath(QString::fromStdString(name)).toStdString();
+    write_packing(path, p);
+    return path;
+}
+
+// A VEM scene small enough for seconds: 150 structural and 150 void particles (as tests/vem).
+std::string tiny_scene(const QTemporaryDir& dir, const std::string& name, const std::string& extra,
+                       int steps_per_cycle = 1500) {
+    const std::string path = dir.filePath(QString::fromStdString(name + ".toml")).toStdString();
+    std::ofstream(path) << "[scene]\nname = \"" << name << "\"\n[protocol]\nname = \"vem\"\nn_structural = 150\n"
+                        << "n_void = 150\nvolume_fraction = 0.4\nsteps_per_cycle = " << steps_per_cycle
+                        << "\nblowup_steps = 4\nblowup_relax_steps = 800\nseed = 3\n" << extra;
+    return path;
+}
+
+// True when `c` has the hue of `target`: shading scales a colour, so compare chromaticities
+// (r, g, b) / (r + g + b), and skip near-black and near-white pixels.
+bool same_hue(QRgb c, const render::Rgb& target) {
+    const double r = qRed(c), g = qGreen(c), b = qBlue(c), sum = r + g + b;
+    if (sum < 60 || (r > 235 && g > 235 && b > 235)) return false;
+    const double tsum = target[0] + target[1] + target[2];
+    return std::abs(r / sum - target[0] / tsum) < 0.04 && std::abs(g / sum - target[1] / tsum) < 0.04 &&
+           std::abs(b / sum - target[2] / tsum) < 0.04;
+}
+
+double fraction_like(const QImage& img, const render::Rgb& target) {
+    std::size_t n = 0;
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x) n += same_hue(img.pixel(x, y), target);
+    return static_cast<double>(n) / std::max(1, img.width() * img.height());
+}
+
+// The pixel of the slice image at which the top-most sphere of the slab (largest w + r: nothing
+// can cover its centre) is drawn, and its species: from the same geometry the view uses.
+struct Expected {
+    int x, y, species;
+};
+Expected top_particle_pixel(const Frame& frame, const render::SliceOptions& o, const QImage& img) {
+    const auto members = render::particles_in_slab(frame, o);
+    const render::SliceRect rect = render::slice_rect(frame, o, double(img.width()) / img.height());
+    const render::SlabParticle* best = nullptr;
+    for (const auto& m : members)
+        if (m.u > 0 && m.u < frame.box_edge && m.v > 0 && m.v < frame.box_edge && (!best || m.w + m.radius > best->w + best->radius))
+            best = &m;
+    if (!best) return {-1, -1, -1};
+    const int px = static_cast<int>((best->u - rect.u_min) / (rect.u_max - rect.u_min) * img.width());
+    const int py = static_cast<int>((best->v - rect.v_min) / (rect.v_max - rect.v_min) * img.height());
+    return {px, img.height() - 1 - py, frame.species[best->index]};
+}
+
+}  // namespace
+
+class GuiTest : public QObject {
+    Q_OBJECT
+    QTemporaryDir m_dir;
+    std::string m_packing_a, m_packing_b;
+
+    // A fresh window, shown and exposed, with `path` open (when given).
+    std::unique_ptr<MainWindow> window_with(const std::string& path = {}) {
+        auto w = std::make_unique<MainWindow>();
+        w->resize(1100, 800);
+        w->show();
+        [&] { QVERIFY(QTest::qWaitForWindowExposed(w.get())); }();
+        if (!path.empty()) [&] { QVERIFY2(w->open_path(QString::fromStdString(path)), qPrintable(w->last_error())); }();
+        QTest::qWait(50);
+        return w;
+    }
+
+private slots:
+    void initTestCase() {
+        QVERIFY(m_dir.isValid());
+        m_packing_a = write_packing_file(m_dir, "a.packing", two_species_packing(300, 300, 11));
+        m_packing_b = write_packing_file(m_dir, "b.data", two_species_packing(500, 100, 12));
+    }
+
+    // Opening a packing draws it in 3D in both species' colours.
+    void opens_a_packing_in_3d() {
+        auto w = window_with(m_packing_a);
+        QVERIFY(w->current_document());
+        QCOMPARE(w->current_document()->frame.size(), std::size_t(600));
+        w->show_tab("3D");
+        QTest::qWait(50);
+        const QImage img = w->view3d()->canvas()->snapshot();
+        QVERIFY(!img.isNull());
+        // Both species cover a visible share of the view (palette colours 0 and 1).
+        QVERIFY2(fraction_like(img, render::palette_color(0)) > 0.01, "species S not drawn");
+        QVERIFY2(fraction_like(img, render::palette_color(1)) > 0.005, "species T not drawn");
+    }
+
+    // The slice shows the top-most particle of the slab, in its species colour, where the slab
+    // geometry puts it; dragging the slider redraws another slab (a different image, again right).
+    void slice_follows_the_slider() {
+        auto w = window_with(m_packing_a);
+        w->show_tab("Slice");
+        QTest::qWait(50);
+        const Frame& frame = w->current_document()->frame;
+        auto check = [&](const QImage& img) {
+            const Expected e = top_particle_pixel(frame, w->slice()->geometry(), img);
+            QVERIFY(e.x >= 0);
+            QVERIFY2(same_hue(img.pixel(e.x, e.y), render::palette_color(e.species)),
+                     qPrintable(QString("pixel %1,%2 is #%3, expected species %4's colour")
+                                    .arg(e.x).arg(e.y).arg(img.pixel(e.x, e.y), 0, 16).arg(e.species)));
+        };
+        const QImage before = w->slice()->canvas()->snapshot();
+        check(before);
+        w->slice()->position_slider()->setValue(150);  // as a drag does: valueChanged
+        QTest::qWait(50);
+        const QImage after = w->slice()->canvas()->snapshot();
+        QVERIFY(after != before);
+        check(after);
+        w->slice()->axis_box()->setCurrentIndex(0);
+        QTest::qWait(50);
+        check(w->slice()->canvas()->snapshot());
+    }
+
+    // A click on the middle of the 3D view picks the particle the ray meets and shows its data.
+    void picks_a_particle() {
+        auto w = window_with(m_packing_a);
+        w->show_tab("3D");
+        QTest::qWait(50);
+        auto* canvas = w->view3d()->canvas();
+        QSignalSpy picked(w->view3d(), &gui::View3DWidget::particle_picked);
+        QTest::mouseClick(canvas, Qt::LeftButton, {}, QPoint(canvas->width() / 2, canvas->height() / 2));
+        QTRY_COMPARE(picked.count(), 1);
+        const long index = picked.at(0).at(0).value<long>();
+        QVERIFY2(index >= 0, "the centre of a 600-particle box view hit nothing");
+        const QString info = w->view3d()->findChild<QLabel*>("pick_info")->text();
+        QVERIFY2(info.contains(QString("particle id %1").arg(w->current_document()->frame.id[std::size_t(index)])),
+                 qPrintable(info));
+        QVERIFY(info.contains("contacts") && info.contains("Voronoi cell"));
+        QVERIFY(!info.contains("n/a"));
+    }
+
+    // A metric plugin computes on a worker thread; its scalars fill the table, its chart shows.
+    void computes_a_metric_with_a_chart() {
+        auto w = window_with(m_packing_a);
+        w->show_tab("Metrics");
+        auto* m = w->metrics();
+        QVERIFY(m->choose_metric("voronoi"));
+        QVERIFY(m->compute());
+        QTRY_VERIFY_WITH_TIMEOUT(!m->busy(), 30000);
+        QVERIFY(w->current_document()->result("voronoi"));
+        QVERIFY(m->table()->rowCount() > 0);
+        QVERIFY(m->choose_series("voronoi/histogram"));
+        QTest::qWait(50);
+        const QImage chart = m->chart()->canvas()->snapshot();
+        QVERIFY2(fraction_like(chart, render::palette_color(0)) > 0.0005, "no data points in the chart");
+    }
+
+    // The scene form refuses an impossible value with the loader's reason and blocks Run.
+    void scene_form_refuses_invalid_values() {
+        QTemporaryDir out;
+        auto w = window_with(tiny_scene(m_dir, "form", ""));
+        auto* panel = w->scene_panel();
+        QVERIFY(panel->form("protocol"));
+        QVERIFY(panel->form("damping"));
+        const QString problem = panel->edit("protocol", "volume_fraction", "0.9");
+        QVERIFY2(problem.contains("volume_fraction"), qPrintable(problem));
+        QVERIFY(!panel->findChild<QPushButton*>("run_button")->isEnabled());
+        QVERIFY(panel->edit("protocol", "volume_fraction", "0.35").isEmpty());
+        QVERIFY(panel->findChild<QPushButton*>("run_button")->isEnabled());
+        QCOMPARE(panel->overrides(), std::vector<std::string>{"protocol.volume_fraction=0.35"});
+        QVERIFY(!panel->edit("damping", "local", "1.5").isEmpty());  // local < 1
+    }
+
+    // A tiny scene runs to the end on the worker thread: live snapshots, the final packing (voids
+    // deleted) with its metrics, the history chart drawn, outputs on disk.
+    void runs_a_tiny_scene_to_the_end() {
+        auto w = window_with(tiny_scene(m_dir, "tiny", "[[metric]]\nname = \"coordination\"\n"));
+        auto* panel = w->scene_panel();
+        const QString out = m_dir.filePath("tiny_out");
+        panel->set_output_dir(out);
+        int live = 0;
+        connect(panel, &gui::ScenePanel::live_document, this, [&live] { ++live; });
+        QVERIFY(panel->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 120000);
+        QVERIFY(live >= 5);  // placement and 4 blow-up steps at least
+        const auto doc = w->current_document();
+        QVERIFY(doc);
+        QCOMPARE(QString::fromStdString(doc->label), QString("tiny"));
+        QCOMPARE(doc->frame.size(), std::size_t(150));
+        QVERIFY(doc->result("coordination"));
+        QVERIFY(QFile::exists(out + "/results.json") && QFile::exists(out + "/history.csv") &&
+                QFile::exists(out + "/packing.packing"));
+        QCOMPARE(panel->progress_bar()->value(), 1000);
+        QTest::qWait(50);
+        const QImage history = panel->history_chart()->canvas()->snapshot();
+        QVERIFY2(fraction_like(history, render::palette_color(0)) > 0.0005, "history chart blank");
+        // The run folder opens again as a document with its results and history.
+        QVERIFY(w->open_path(out));
+        QVERIFY(w->current_document()->history.has_value());
+        QVERIFY(w->current_document()->result("coordination"));
+    }
+
+    // Cancel stops a running scene within a second, keeps the last finished stage loaded, and the
+    // checkpoint on disk is that stage (the stage in progress is discarded).
+    void cancel_stops_within_a_second() {
+        auto w = window_with(tiny_scene(m_dir, "long", "max_cycles = 200\n", 40000));
+        auto* panel = w->scene_panel();
+        const QString out = m_dir.filePath("long_out");
+        panel->set_output_dir(out);
+        QString last_live;
+        connect(panel, &gui::ScenePanel::live_document, this,
+                [&last_live](std::shared_ptr<gui::PackingDocument> d) { last_live = QString::fromStdString(d->label); });
+        QVERIFY(panel->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(last_live.contains("cycle 1"), 120000);
+        QElapsedTimer timer;
+        timer.start();
+        panel->cancel_run();
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 5000);
+        const qint64 ms = timer.elapsed();
+        qInfo("cancel took %lld ms", static_cast<long long>(ms));
+        QVERIFY2(ms < 1000, qPrintable(QString("cancel took %1 ms").arg(ms)));
+        QCOMPARE(QString::fromStdString(w->current_document()->label), last_live);
+        QCOMPARE(w->current_document()->frame.size(), std::size_t(300));  // voids still there mid-run
+        // history.csv ends with the stage that is loaded.
+        QFile history(out + "/history.csv");
+        QVERIFY(history.open(QIODevice::ReadOnly));
+        const QStringList rows = QString(history.readAll()).trimmed().split('\n');
+        const QString stage = last_live.mid(last_live.indexOf('(') + 1).chopped(1);  // "cycle N"
+        QVERIFY2(rows.last().startsWith(stage.section(' ', 0, 0) + "," + stage.section(' ', 1, 1) + ","),
+                 qPrintable(rows.last() + " vs " + stage));
+        QVERIFY(QFile::exists(out + "/checkpoint.bin"));
+        QVERIFY(!QFile::exists(out + "/packing.packing"));
+    }
+
+    // A corrupt file gives an error dialog naming the file, and the open packing stays.
+    void corrupt_file_keeps_the_packing() {
+        auto w = window_with(m_packing_a);
+        const auto before = w->current_document();
+        const QString bad = m_dir.filePath("corrupt.packing");
+        {
+            QFile f(bad);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("packlab packing 1\nbox 1e-6\nparticles 3\n1 0 0.1 0.2\n");
+        }
+        QVERIFY(!w->open_path(bad));
+        auto* dialog = w->findChild<QMessageBox*>("error_dialog");
+        QVERIFY(dialog);
+        QVERIFY(dialog->isVisible());
+        QVERIFY2(dialog->text().contains("corrupt.packing"), qPrintable(dialog->text()));
+        QCOMPARE(w->current_document(), before);
+        QCOMPARE(w->documents().size(), std::size_t(1));
+        dialog->close();
+        QVERIFY(!w->open_path(m_dir.filePath("missing.packing")));
+        QCOMPARE(w->current_document(), before);
+    }
+
+    // Two packings side by side: two slice panels and both packings' curves in one chart.
+    void compares_two_packings() {
+        auto w = window_with(m_packing_a);
+        QVERIFY(w->open_path(QString::fromStdString(m_packing_b)));
+        w->show_tab("Compare");
+        QTest::qWait(50);
+        w->compare()->set_checked({0, 1});
+        QVERIFY(w->compare()->compare("voronoi/histogram"));
+        QTest::qWait(50);
+        const QImage chart = w->compare()->chart()->canvas()->snapshot();
+        QVERIFY2(fraction_like(chart, render::palette_color(0)) > 0.0003, "first packing's curve missing");
+        QVERIFY2(fraction_like(chart, render::palette_color(1)) > 0.0003, "second packing's curve missing");
+        const QImage panels = w->compare()->panels()->snapshot();
+        // Both halves of the panel row hold particles.
+        const QImage left = panels.copy(0, 0, panels.width() / 2, panels.height());
+        const QImage right = panels.copy(panels.width() / 2, 0, panels.width() / 2, panels.height());
+        QVERIFY(fraction_like(left, render::palette_color(0)) > 0.01);
+        QVERIFY(fraction_like(right, render::palette_color(0)) > 0.01);
+    }
+
+    // Export writes the current view as a PNG that reads back with the view's content.
+    void exports_the_view_as_png() {
+        auto w = window_with(m_packing_a);
+        w->show_tab("Slice");
+        QTest::qWait(50);
+        const QString png = m_dir.filePath("slice.png");
+        QVERIFY(w->export_view(png));
+        QImage img(png);
+        QVERIFY(!img.isNull());
+        QVERIFY(fraction_like(img, render::palette_color(0)) > 0.01);
+        QVERIFY(!QFile::exists(png + ".tmp.png"));
+    }
+
+    // Colour by a per-particle value: the colour bar's map replaces the species colours.
+    void colours_by_coordination() {
+        auto w = window_with(m_packing_a);
+        w->show_tab("3D");
+        w->set_color_by("coordination");
+        QTest::qWait(50);
+        QVERIFY(w->current_document()->values.count("coordination"));
+        const QImage img = w->view3d()->canvas()->snapshot();
+        QVERIFY(fraction_like(img, render::palette_color(1)) < 0.001);  // no species orange left
+    }
+
+    // A metric plugin on PACKLAB_PLUGIN_PATH shows up and computes, with no change to the GUI.
+    void plugin_on_the_path_shows_up() {
+        qputenv("PACKLAB_PLUGIN_PATH", PACKLAB_GUI_TEST_PLUGIN_DIR);
+        auto w = window_with(m_packing_a);
+        qunsetenv("PACKLAB_PLUGIN_PATH");
+        auto* m = w->metrics();
+        QVERIFY(m->choose_metric("gui_test_radius"));
+        QVERIFY(m->compute());
+        QTRY_VERIFY_WITH_TIMEOUT(!m->busy(), 30000);
+        const Result* r = w->current_document()->result("gui_test_radius");
+        QVERIFY(r);
+        // 300 of radius 1 and 300 of 0.7 r_S: mean 0.85 r_S.
+        QVERIFY(std::abs(r->scalar("mean_radius")->value - 0.85) < 1e-12);
+    }
+
+    // The README's screenshot: the finished quick-size view of two packings, made by the suite.
+    void screenshot_for_the_readme() {
+        auto w = window_with(m_packing_a);
+        w->show_tab("3D");
+        QTest::qWait(100);
+        const QString path = QString(PACKLAB_BINARY_DIR) + "/gui-screenshot.png";
+        QVERIFY(w->grab().save(path, "PNG"));
+        QImage img(path);
+        QVERIFY(fraction_like(img, render::palette_color(0)) > 0.005);
+    }
+};
+
+int main(int argc, char** argv) {
+    gui::set_default_surface_format();
+    QApplication app(argc, argv);
+    QStandardPaths::setTestModeEnabled(true);  // recent files go to a test location
+    gui::register_run_types();
+    GuiTest test;
+    return QTest::qExec(&test, argc, argv);
+}
+
+#include "test_gui.moc"
