@@ -17,27 +17,16 @@
 #include "packlab/protocol.hpp"
 #include "packlab/registry.hpp"
 #include "packlab/scene.hpp"
+#include "../common/vem_harness.hpp"
 
 namespace fs = std::filesystem;
 using namespace packlab;
 
 namespace {
 
-Registry& registry() {
-    static Registry r = [] {
-        Registry reg;
-        load_plugin(std::string(PACKLAB_PLUGIN_OUTPUT_DIR) + "/vem.packlab.so", reg);
-        return reg;
-    }();
-    return r;
-}
-
-fs::path temp_dir(const std::string& name) {
-    const fs::path d = fs::temp_directory_path() / ("packlab_vem_" + std::to_string(::getpid())) / name;
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+using namespace packlab::testing;
+Registry& registry() { return vem_registry(); }
+fs::path temp_dir(const std::string& name) { return fresh_dir("vem", name); }
 
 // A small VEM scene: 150 structural and 150 void particles at Phi_S = 0.4.
 std::string small_scene(const std::string& extra = "") {
@@ -45,57 +34,11 @@ std::string small_scene(const std::string& extra = "") {
            "steps_per_cycle = 1500\nblowup_steps = 4\nblowup_relax_steps = 800\nseed = 3\n" + extra;
 }
 
-struct Outcome {
-    Packing packing;
-    std::string history;
-    std::string run_json;
-    bool interrupted = false;
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-// `on_snapshot` (optional) sees every snapshot and may request a stop through the flag.
-using SnapshotHook = std::function<void(const StageSnapshot&, std::atomic<bool>& stop)>;
+using Outcome = VemOutcome;
 
 Outcome run_scene(const fs::path& dir, const std::string& text, bool resume = false, int stop_after_stage = -1,
                   const SnapshotHook& on_snapshot = {}) {
-    const fs::path scene_path = dir / "scene.toml";
-    if (!resume) std::ofstream(scene_path) << text;
-    const Scene scene = load_scene(scene_path.string(), {}, &registry());
-    auto protocol = registry().make_protocol(scene.protocol_name);
-    std::atomic<bool> stop{false};
-    std::ostringstream log;
-    ProtocolContext ctx;
-    ctx.scene = &scene;
-    ctx.params = &scene.protocol;
-    ctx.registry = &registry();
-    ctx.out_dir = (dir / "out").string();
-    ctx.resume_dir = resume ? ctx.out_dir : "";
-    ctx.log = &log;
-    ctx.stop_requested = &stop;
-    int stages = 0;
-    ctx.on_stage = [&](const std::string&) {
-        if (++stages == stop_after_stage) stop = true;
-    };
-    if (on_snapshot) ctx.on_snapshot = [&](const StageSnapshot& shot) { on_snapshot(shot, stop); };
-    protocol->run(ctx);
-    Outcome o;
-    o.interrupted = ctx.interrupted;
-    if (!o.interrupted) o.packing = read_packing((dir / "out" / "packing.packing").string());
-    o.history = slurp(dir / "out" / "history.csv");
-    o.run_json = slurp(dir / "out" / "run.json");
-    return o;
-}
-
-double json_value(const std::string& json, const std::string& key) {
-    const auto at = json.find("\"" + key + "\": ");
-    EXPECT_NE(at, std::string::npos) << key;
-    return std::stod(json.substr(at + key.size() + 4));
+    return run_vem_scene(dir, text, resume, stop_after_stage, on_snapshot);
 }
 
 }  // namespace
