@@ -154,9 +154,19 @@ void Vem::run(ProtocolContext& ctx) {
     if (v.n_void == 0)
         throw UserError(fmt::format("{}: [protocol] n_void = 0: without voids nothing pushes the structural particles "
                                     "together, so the target CN {:.3g} can never be reached", scene.path, v.target_cn));
+    // Warnings about the method's limits go to the log as they arise and to run.json at the end.
+    std::vector<std::string> warnings;
+    auto warn = [&](std::string w) {
+        log << "warning: " << w << "\n";
+        warnings.push_back(std::move(w));
+    };
     if (v.volume_fraction > 0.64)
-        log << fmt::format("warning: volume_fraction {} is above random close packing (0.64): the method is untested "
-                           "there and the target CN may not be reachable\n", v.volume_fraction);
+        warn(fmt::format("volume_fraction {} is above random close packing (0.64): the method is untested there and "
+                         "the target CN may not be reachable", v.volume_fraction));
+    else if (v.volume_fraction >= 0.60)
+        warn(fmt::format("volume_fraction {} is near jamming: the range of heterogeneity that N_V can dial closes "
+                         "near Phi_S = 0.6 (METHOD.md s.4.4), and the structural particles alone come close to random "
+                         "close packing (0.64), so the voids shape the structure little", v.volume_fraction));
 
     // Reduced units from the structural species (METHOD.md s.2).
     const UnitSystem u(v.radius, sphere_mass(v.radius, v.density_s), v.kn_s);
@@ -175,8 +185,8 @@ void Vem::run(ProtocolContext& ctx) {
     // Box edge from the structural particles alone: L = r_S (4 pi N_S / (3 Phi_S))^(1/3).
     config.box_edge = std::cbrt(4.0 * pi * static_cast<double>(v.n_structural) / (3.0 * v.volume_fraction));
     if (config.fixed_time_step > 0)
-        log << "warning: [integrator] time_step is fixed, but VEM changes masses by orders of magnitude; the automatic "
-               "step (time_step = 0) is recommended\n";
+        warn("[integrator] time_step is fixed, but VEM changes masses by orders of magnitude; the automatic step "
+             "(time_step = 0) is recommended");
 
     const std::string checkpoint_path = (fs::path(ctx.out_dir) / "checkpoint.bin").string();
     std::optional<Engine> engine;
@@ -374,7 +384,19 @@ void Vem::run(ProtocolContext& ctx) {
     if (ctx.terminal) std::cerr << "\n";
 
     // The result: delete the voids; the structural particles are the microstructure (s.3.5).
-    std::vector<std::string> warnings;
+    const std::size_t logged_warnings = warnings.size();  // the ones before the run, logged already
+    // The last cycle must last at least one structural contact, pi sqrt(m_eff / K) with m_eff = m_S / 2 and
+    // K = k_n,S / 2, which is pi in reduced units (m_S = k_n,S = 1), or the structure cannot respond to the
+    // last growth: light or stiff voids can set a time step far below the structure's own (METHOD.md s.2).
+    const double last_stage_time = static_cast<double>(v.steps_per_cycle) * engine->time_step();
+    const double contact_duration = pi;
+    if (cycle > 0 && last_stage_time < contact_duration)
+        warnings.push_back(fmt::format(
+            "the last cycle lasted {:.3g} s ({} steps of {:.3g} s), less than one structural contact ({:.3g} s): the "
+            "time step is set by the voids (light or stiff), so the structure had no time to relax and its CN and "
+            "overlaps are not those of a relaxed packing; raise steps_per_cycle (or initial_void_radius)",
+            last_stage_time * u.time(), v.steps_per_cycle, engine->time_step() * u.time(),
+            contact_duration * u.time()));
     if (!reached)
         warnings.push_back(fmt::format("the target CN {:.4g} was not reached: the cycle limit max_cycles = {} was hit "
                                        "at CN {:.4g} (raise max_cycles, or add voids)", v.target_cn, v.max_cycles,
@@ -434,7 +456,7 @@ void Vem::run(ProtocolContext& ctx) {
     log << fmt::format("VEM done: {} cycles, CN {:.4g} (target {:.4g}), mean overlap {:.4g} and max {:.4g} of d_S, "
                        "strain energy {:.4g} J, {:.1f} s\n", cycle, final_cn.mean_cn, v.target_cn,
                        final_cn.mean_overlap, final_cn.max_overlap, strain, total_wall);
-    for (const auto& w : warnings) log << "warning: " << w << "\n";
+    for (std::size_t k = logged_warnings; k < warnings.size(); ++k) log << "warning: " << warnings[k] << "\n";
     for (const auto& f : written) log << "wrote " << f << "\n";
     log << "outputs in " << ctx.out_dir << " (history.csv, run.json)\n";
 }
