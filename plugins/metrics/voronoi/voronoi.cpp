@@ -108,10 +108,30 @@ Result Voronoi::compute(const Frame& frame) const {
     const double mean_free_error =
         std::sqrt(mean_free_sq / static_cast<double>(positive.size() - 1) / static_cast<double>(positive.size()));
 
-    const Estimate moments = k_moments(nu);
-    const Estimate mle = k_mle(nu);
-    const NuHistogram hist = nu_histogram(nu, m_bins, m_nu_max);
-    const KGammaFit fit = fit_k_gamma(hist, mle.value);
+    // The estimators' own errors do not all name the metric; nearly identical cells (a perturbed
+    // lattice) put k = ~1/spread^2 beyond what they resolve, so say which metric and how wide nu is.
+    auto named = [&](const NumericalError& e) {
+        const std::string what = e.what();
+        if (what.rfind("voronoi", 0) == 0) return NumericalError(what);
+        double var = 0.0;
+        for (double v : nu) var += (v - 1.0) * (v - 1.0);
+        const double spread = std::sqrt(var / static_cast<double>(nu.size() - 1));
+        return NumericalError(fmt::format(
+            "voronoi: {} (the {} free volumes are {}: nu has a relative spread of {:.3g}, so k ~ 1/spread^2 = {:.3g} is "
+            "beyond what the estimators resolve)",
+            what, nu.size(), spread < 1.0 ? "nearly identical" : "extremely spread", spread, 1.0 / (spread * spread)));
+    };
+    Estimate moments, mle;
+    NuHistogram hist;
+    KGammaFit fit;
+    try {
+        moments = k_moments(nu);
+        mle = k_mle(nu);
+        hist = nu_histogram(nu, m_bins, m_nu_max);
+        fit = fit_k_gamma(hist, mle.value);
+    } catch (const NumericalError& e) {
+        throw named(e);
+    }
 
     const std::string tess = to_string(cells.used);
     r.scalars.push_back({"k", fit.k, fit.error, "1",

@@ -71,7 +71,7 @@ V3 edge_orthocentre(const V3& a, double wa, const V3& b, double wb) {
     return a + ((dd + wa - wb) / (2.0 * dd)) * d;
 }
 
-V3 triangle_orthocentre(const V3& a, double wa, const V3& b, double wb, const V3& c, double wc) {
+V3 triangle_orthocentre_from(const V3& a, double wa, const V3& b, double wb, const V3& c, double wc) {
     // q - a = s e1 + t e2, with the 2x2 Gram system of the two edge vectors.
     const V3 e1 = b - a, e2 = c - a;
     const double g11 = dot(e1, e1), g12 = dot(e1, e2), g22 = dot(e2, e2);
@@ -81,13 +81,38 @@ V3 triangle_orthocentre(const V3& a, double wa, const V3& b, double wb, const V3
     return a + s * e1 + t * e2;
 }
 
-V3 tetrahedron_orthocentre(const V3& a, double wa, const V3& b, double wb, const V3& c, double wc, const V3& d,
-                           double wd) {
+// The same point from any vertex; solved from the vertex opposite the longest edge (the largest
+// angle), whose two edges are the shorter ones and far from parallel. From another vertex, a
+// triangle with one very short edge (two centres 1e-12 r_S apart) gives two nearly parallel long
+// edges, and their Gram determinant cancels to zero or noise.
+V3 triangle_orthocentre(const V3& a, double wa, const V3& b, double wb, const V3& c, double wc) {
+    const V3 ab = b - a, bc = c - b, ca = a - c;
+    const double opposite_a = dot(bc, bc), opposite_b = dot(ca, ca), opposite_c = dot(ab, ab);
+    if (opposite_b >= opposite_a && opposite_b >= opposite_c) return triangle_orthocentre_from(b, wb, c, wc, a, wa);
+    if (opposite_c >= opposite_a && opposite_c >= opposite_b) return triangle_orthocentre_from(c, wc, a, wa, b, wb);
+    return triangle_orthocentre_from(a, wa, b, wb, c, wc);
+}
+
+V3 tetrahedron_orthocentre_from(const V3& a, double wa, const V3& b, double wb, const V3& c, double wc, const V3& d,
+                                double wd) {
     // Cramer's rule on the 3x3 system with rows u_i = p_i - a.
     const V3 u1 = b - a, u2 = c - a, u3 = d - a;
     const double b1 = dot(u1, u1) + wa - wb, b2 = dot(u2, u2) + wa - wc, b3 = dot(u3, u3) + wa - wd;
     const double det = triple(u1, u2, u3);
     return a + (0.5 / det) * (b1 * cross(u2, u3) + b2 * cross(u3, u1) + b3 * cross(u1, u2));
+}
+
+// The same point from any vertex; solved from an end of the shortest edge, so that no two rows of
+// the system are long, nearly parallel edges to a close pair of centres (for the same reason as
+// the triangle's).
+V3 tetrahedron_orthocentre(const V3& a, double wa, const V3& b, double wb, const V3& c, double wc, const V3& d,
+                           double wd) {
+    const V3 ab = b - a, ac = c - a, ad = d - a, bc = c - b, bd = d - b, cd = d - c;
+    const double shortest = std::min({dot(ab, ab), dot(ac, ac), dot(ad, ad), dot(bc, bc), dot(bd, bd), dot(cd, cd)});
+    if (shortest == dot(ab, ab) || shortest == dot(ac, ac) || shortest == dot(ad, ad))
+        return tetrahedron_orthocentre_from(a, wa, b, wb, c, wc, d, wd);
+    if (shortest == dot(bc, bc) || shortest == dot(bd, bd)) return tetrahedron_orthocentre_from(b, wb, a, wa, c, wc, d, wd);
+    return tetrahedron_orthocentre_from(c, wc, a, wa, b, wb, d, wd);
 }
 
 // The 24 flags (v, e, f, T) of a tetrahedron: the permutations (v, w, x, y) of its vertices, with
