@@ -90,3 +90,16 @@ if(TARGET packlab_headless_backend)
     add_dependencies(test_render_cli packlab coordination pore_size)
   endif()
 endif()
+
+# Hard cases (label hard, issue 7): VEM at the method's limits, the engine at extreme parameters
+# and boundaries, tessellations and fits on degenerate input. All run in CI (budget ~3 min).
+packlab_add_test(test_hard_vem hard)
+target_compile_definitions(test_hard_vem PRIVATE PACKLAB_PLUGIN_OUTPUT_DIR="${PACKLAB_PLUGIN_OUTPUT_DIR}")
+add_dependencies(test_hard_vem vem)
+packlab_add_test(test_hard_engine hard)
+if(TARGET voronoi AND TARGET pore_size)
+  packlab_add_test(test_hard_voronoi_fits hard)
+  target_compile_definitions(test_hard_voronoi_fits PRIVATE PACKLAB_PLUGIN_OUTPUT_DIR="${PACKLAB_PLUGIN_OUTPUT_DIR}")
+  target_link_libraries(test_hard_voronoi_fits PRIVATE packlab_metrics_common packlab_voronoi_core)
+  add_dependencies(test_hard_voronoi_fits voronoi pore_size)
+endif()
