@@ -45,7 +45,7 @@ if(PACKLAB_BUILD_TESTS)
   target_compile_definitions(test_gui PRIVATE PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}"
     PACKLAB_GUI_TEST_PLUGIN_DIR="${_gui_plugins}")
   add_dependencies(test_gui gui_test_radius_plugin coordination voronoi vem)
-  foreach(_case opens_a_packing_in_3d slice_follows_the_slider picks_a_particle computes_a_metric_with_a_chart
+  foreach(_case opens_a_packing_in_3d hidden_3d_view_draws_when_shown slice_follows_the_slider picks_a_particle computes_a_metric_with_a_chart
           scene_form_refuses_invalid_values runs_a_tiny_scene_to_the_end cancel_stops_within_a_second
           corrupt_file_keeps_the_packing compares_two_packings exports_the_view_as_png colours_by_coordination
           plugin_on_the_path_shows_up screenshot_for_the_readme)

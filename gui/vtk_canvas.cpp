@@ -44,12 +44,15 @@ vtkRenderer* VtkCanvas::fresh_renderer() {
 }
 
 void VtkCanvas::redraw() {
-    if (isVisible()) m_window->Render();
+    // Also while hidden (another tab): the widget shows what VTK last rendered into its frame
+    // buffer when it comes back, and does not render by itself. Before the widget's GL context
+    // exists the window is not ready and Render() returns at once.
+    m_window->Render();
     update();
 }
 
 QImage VtkCanvas::snapshot() {
-    if (isVisible()) m_window->Render();
+    m_window->Render();
     return grabFramebuffer();
 }
 

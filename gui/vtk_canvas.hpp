@@ -18,7 +18,7 @@ public:
     vtkGenericOpenGLRenderWindow* render_window() const { return m_window; }
     // Removes every renderer, then adds one that fills the window, and returns it.
     vtkRenderer* fresh_renderer();
-    // Renders now if the widget is visible (else at its next paint).
+    // Renders now (visible or not), then schedules a repaint.
     void redraw();
     // What the widget shows, as an image (renders first).
     QImage snapshot();

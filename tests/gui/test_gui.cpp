@@ -94,6 +94,18 @@ double fraction_like(const QImage& img, const render::Rgb& target) {
     return static_cast<double>(n) / std::max(1, img.width() * img.height());
 }
 
+// The share of pixels that carry colour (not white, black or grey): drawn particles.
+double colourful_fraction(const QImage& img) {
+    std::size_t n = 0;
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x) {
+            const QRgb c = img.pixel(x, y);
+            const int hi = std::max({qRed(c), qGreen(c), qBlue(c)}), lo = std::min({qRed(c), qGreen(c), qBlue(c)});
+            n += hi - lo > 40;
+        }
+    return static_cast<double>(n) / std::max(1, img.width() * img.height());
+}
+
 // The pixel of the slice image at which the top-most sphere of the slab (largest w + r: nothing
 // can cover its centre) is drawn, and its species: from the same geometry the view uses.
 struct Expected {
@@ -149,6 +161,24 @@ private slots:
         // Both species cover a visible share of the view (palette colours 0 and 1).
         QVERIFY2(fraction_like(img, render::palette_color(0)) > 0.01, "species S not drawn");
         QVERIFY2(fraction_like(img, render::palette_color(1)) > 0.005, "species T not drawn");
+    }
+
+    // Opened while another tab shows, the 3D view still draws when its tab comes up.
+    void hidden_3d_view_draws_when_shown() {
+        auto w = std::make_unique<MainWindow>();
+        w->resize(1100, 800);
+        w->show();
+        QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+        w->show_tab("Run");
+        QTest::qWait(50);
+        QVERIFY(w->open_path(QString::fromStdString(m_packing_a)));
+        QVERIFY(w->open_path(QString::fromStdString(m_packing_b)));
+        w->show_tab("3D");
+        QTest::qWait(100);
+        QVERIFY2(colourful_fraction(w->view3d()->canvas()->grabFramebuffer()) > 0.02, "3D view blank");
+        w->show_tab("Slice");
+        QTest::qWait(100);
+        QVERIFY2(colourful_fraction(w->slice()->canvas()->grabFramebuffer()) > 0.02, "slice blank");
     }
 
     // The slice shows the top-most particle of the slab, in its species colour, where the slab
@@ -369,15 +399,51 @@ private slots:
         QVERIFY(std::abs(r->scalar("mean_radius")->value - 0.85) < 1e-12);
     }
 
-    // The README's screenshot: the finished quick-size view of two packings, made by the suite.
+    // Not a test (not registered with CTest, asserts no time): the slice view's redraw rate on an
+    // 8000-particle packing, as a user dragging the slider sees it. Run by bench/gui_slice.sh.
+    void bench_slice_redraw_8000() {
+        const std::string path = write_packing_file(m_dir, "big.packing", two_species_packing(6000, 2000, 5));
+        auto w = window_with(path);
+        w->show_tab("Slice");
+        QTest::qWait(100);
+        QElapsedTimer timer;
+        const int moves = 40;
+        timer.start();
+        for (int k = 0; k < moves; ++k) {
+            w->slice()->position_slider()->setValue(100 + 20 * k);  // redraws the slab
+            w->slice()->canvas()->snapshot();                       // and waits for the frame
+        }
+        const double ms = static_cast<double>(timer.elapsed()) / moves;
+        qInfo("slice redraw on 8000 particles: %.1f ms per slider move (%.1f frames/s), window %dx%d", ms, 1000.0 / ms,
+              w->slice()->canvas()->width(), w->slice()->canvas()->height());
+        timer.restart();
+        for (int k = 0; k < 10; ++k) {
+            w->set_color_by(k % 2 ? "species" : "radius");
+            w->view3d()->canvas()->snapshot();
+        }
+        qInfo("3D recolour + redraw on 8000 particles: %.1f ms", static_cast<double>(timer.elapsed()) / 10.0);
+    }
+
+    // The README's screenshot, made here: a tiny VEM run's porous packing in 3D, coloured by each
+    // particle's contact number.
     void screenshot_for_the_readme() {
-        auto w = window_with(m_packing_a);
+        auto w = window_with(tiny_scene(m_dir, "readme", ""));
+        w->scene_panel()->set_output_dir(m_dir.filePath("readme_out"));
+        QVERIFY(w->scene_panel()->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(!w->scene_panel()->running(), 120000);
+        QCOMPARE(QString::fromStdString(w->current_document()->label), QString("readme"));
+        w->set_color_by("coordination");
         w->show_tab("3D");
         QTest::qWait(100);
         const QString path = QString(PACKLAB_BINARY_DIR) + "/gui-screenshot.png";
         QVERIFY(w->grab().save(path, "PNG"));
+        qInfo("wrote %s", qPrintable(path));
         QImage img(path);
-        QVERIFY(fraction_like(img, render::palette_color(0)) > 0.005);
+        QVERIFY(!img.isNull());
+        QVERIFY(fraction_like(img, render::palette_color(0)) < 0.001);  // coloured by values, not species
+        const QImage view = w->view3d()->canvas()->grabFramebuffer();
+        QVERIFY2(colourful_fraction(view) > 0.02, "the 3D view is blank");
+        QVERIFY2(colourful_fraction(img) > 0.02, "the screenshot's 3D view is blank");
     }
 };
 
