@@ -45,6 +45,11 @@ if(PACKLAB_BUILD_TESTS)
   target_compile_definitions(test_gui PRIVATE PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}"
     PACKLAB_GUI_TEST_PLUGIN_DIR="${_gui_plugins}")
   add_dependencies(test_gui gui_test_radius_plugin coordination voronoi vem)
+  # RENDERING.md: OSMesa or the GLX shim in the GUI would capture its GL calls on a desktop with a
+  # vendor driver. ldd lists every library the executable loads, directly or through others.
+  add_test(NAME gui.links_no_osmesa
+    COMMAND bash -c "! ldd \"$<TARGET_FILE:packlab-gui>\" | grep -E -i 'osmesa|glx_shim'")
+  set_tests_properties(gui.links_no_osmesa PROPERTIES LABELS gui)
   foreach(_case opens_a_packing_in_3d hidden_3d_view_draws_when_shown slice_follows_the_slider picks_a_particle computes_a_metric_with_a_chart
           scene_form_refuses_invalid_values runs_a_tiny_scene_to_the_end cancel_stops_within_a_second
           corrupt_file_keeps_the_packing compares_two_packings exports_the_view_as_png colours_by_coordination
