@@ -1,4 +1,11 @@
 # Benchmarks: Google Benchmark on the peer workload (see bench/README.md).
+
+# Helpers of bench/accuracy.sh (what accuracy costs in time); they need only packlab_core.
+add_executable(packlab_accuracy_metric accuracy_metric.cpp)
+target_link_libraries(packlab_accuracy_metric PRIVATE packlab_core)
+add_executable(packlab_energy_drift energy_drift.cpp)
+target_link_libraries(packlab_energy_drift PRIVATE packlab_core)
+
 # packlab_bench is built only where Google Benchmark is installed (Debian: libbenchmark-dev);
 # bench/peers.sh (packlab CLI against LAMMPS) needs only build/headless/packlab.
 find_package(benchmark QUIET)
