@@ -173,6 +173,12 @@ void MainWindow::add_document(std::shared_ptr<PackingDocument> doc, bool replace
     if (index >= 0) {
         m_docs[static_cast<std::size_t>(index)] = doc;
         m_doc_box->setItemText(index, QString::fromStdString(doc->label));
+        if (m_current != index) {
+            // The user is looking at another packing: update the live one in the list only.
+            m_live = doc;
+            m_compare->set_documents(m_docs);
+            return;
+        }
     } else {
         m_docs.push_back(doc);
         index = static_cast<int>(m_docs.size()) - 1;

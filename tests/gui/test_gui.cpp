@@ -424,6 +424,41 @@ private slots:
         qInfo("3D recolour + redraw on 8000 particles: %.1f ms", static_cast<double>(timer.elapsed()) / 10.0);
     }
 
+    // Not a test (not registered with CTest): opens the run folder $PACKLAB_GUI_TOUR_RUN, goes
+    // through every tab and exports each as PNG into $PACKLAB_GUI_TOUR_OUT. Run by
+    // bench/gui_tour.sh, to look at the GUI on a real run (e.g. the quick scene's out/quick).
+    void tour_of_a_run_folder() {
+        const QString run = qEnvironmentVariable("PACKLAB_GUI_TOUR_RUN"), out = qEnvironmentVariable("PACKLAB_GUI_TOUR_OUT");
+        if (run.isEmpty() || out.isEmpty()) QSKIP("set PACKLAB_GUI_TOUR_RUN and PACKLAB_GUI_TOUR_OUT");
+        QDir().mkpath(out);
+        auto w = window_with(run.toStdString());
+        w->show_tab("3D");
+        QTest::qWait(100);
+        QVERIFY(w->export_view(out + "/3d.png"));
+        w->set_color_by("voronoi");
+        QTest::qWait(100);
+        QVERIFY(w->export_view(out + "/3d_voronoi.png"));
+        w->show_tab("Slice");
+        QTest::qWait(100);
+        QVERIFY(w->export_view(out + "/slice.png"));
+        w->show_tab("Metrics");
+        auto* m = w->metrics();
+        for (const char* series : {"pore_size/exclusion_probability", "density_fluctuation/fluctuations",
+                                   "voronoi/histogram", "coordination/distribution"}) {
+            if (!m->choose_series(series)) continue;
+            QTest::qWait(100);
+            QVERIFY(w->export_view(out + "/" + QString(series).replace('/', '_') + ".png"));
+        }
+        QVERIFY(w->open_path(QString::fromStdString(m_packing_a)));  // a second packing to compare with
+        w->show_tab("Compare");
+        QTest::qWait(100);
+        w->compare()->set_checked({0, 1});
+        QVERIFY(w->compare()->compare("pore_size/exclusion_probability"));
+        QTest::qWait(100);
+        QVERIFY(w->export_view(out + "/compare.png"));
+        qInfo("wrote the tour into %s", qPrintable(out));
+    }
+
     // The README's screenshot, made here: a tiny VEM run's porous packing in 3D, coloured by each
     // particle's contact number.
     void screenshot_for_the_readme() {
