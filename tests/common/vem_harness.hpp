@@ -17,16 +17,13 @@
 #include "packlab/protocol.hpp"
 #include "packlab/registry.hpp"
 #include "packlab/scene.hpp"
+#include "plugin_registry.hpp"
 
 namespace packlab::testing {
 
 // A registry holding the VEM plugin of this build.
 inline Registry& vem_registry() {
-    static Registry r = [] {
-        Registry reg;
-        load_plugin(std::string(PACKLAB_PLUGIN_OUTPUT_DIR) + "/vem.packlab.so", reg);
-        return reg;
-    }();
+    static Registry r = test::load_plugins({"vem"});
     return r;
 }
 

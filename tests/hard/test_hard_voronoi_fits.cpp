@@ -20,6 +20,7 @@
 #include "packlab/plugin_loader.hpp"
 #include "packlab/random.hpp"
 #include "packlab/registry.hpp"
+#include "../common/plugin_registry.hpp"
 
 using namespace packlab;
 using packlab::metrics::Tessellation;
@@ -27,12 +28,7 @@ using packlab::metrics::Tessellation;
 namespace {
 
 Registry& registry() {
-    static Registry r = [] {
-        Registry reg;
-        load_plugin(std::string(PACKLAB_PLUGIN_OUTPUT_DIR) + "/voronoi.packlab.so", reg);
-        load_plugin(std::string(PACKLAB_PLUGIN_OUTPUT_DIR) + "/pore_size.packlab.so", reg);
-        return reg;
-    }();
+    static Registry r = test::load_plugins({"voronoi", "pore_size"});
     return r;
 }
 

@@ -17,17 +17,14 @@
 #include "packlab/plugin_loader.hpp"
 #include "packlab/random.hpp"
 #include "packlab/registry.hpp"
+#include "../common/plugin_registry.hpp"
 
 using namespace packlab;
 
 namespace {
 
 Registry& registry() {
-    static Registry r = [] {
-        Registry reg;
-        load_plugin(std::string(PACKLAB_PLUGIN_OUTPUT_DIR) + "/coordination.packlab.so", reg);
-        return reg;
-    }();
+    static Registry r = test::load_plugins({"coordination"});
     return r;
 }
 

@@ -15,6 +15,7 @@
 #include "packlab/plugin_loader.hpp"
 #include "packlab/random.hpp"
 #include "packlab/registry.hpp"
+#include "../common/plugin_registry.hpp"
 
 using namespace packlab;
 using packlab::metrics::count_grid;
@@ -22,11 +23,7 @@ using packlab::metrics::count_grid;
 namespace {
 
 Registry& registry() {
-    static Registry r = [] {
-        Registry reg;
-        load_plugin(std::string(PACKLAB_PLUGIN_OUTPUT_DIR) + "/density_fluctuation.packlab.so", reg);
-        return reg;
-    }();
+    static Registry r = test::load_plugins({"density_fluctuation"});
     return r;
 }
 

@@ -21,6 +21,7 @@
 #include "packlab/random.hpp"
 #include "packlab/registry.hpp"
 #include "packlab/state.hpp"
+#include "../common/plugin_registry.hpp"
 
 using namespace packlab;
 using packlab::metrics::NearestSurface;
@@ -28,11 +29,7 @@ using packlab::metrics::NearestSurface;
 namespace {
 
 Registry& registry() {
-    static Registry r = [] {
-        Registry reg;
-        load_plugin(std::string(PACKLAB_PLUGIN_OUTPUT_DIR) + "/pore_size.packlab.so", reg);
-        return reg;
-    }();
+    static Registry r = test::load_plugins({"pore_size"});
     return r;
 }
 

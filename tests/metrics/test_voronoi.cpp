@@ -23,6 +23,7 @@
 #include "packlab/random.hpp"
 #include "packlab/registry.hpp"
 #include "packlab/state.hpp"
+#include "../common/plugin_registry.hpp"
 
 using namespace packlab;
 using packlab::metrics::cell_volumes;
@@ -31,11 +32,7 @@ using packlab::metrics::Tessellation;
 namespace {
 
 Registry& registry() {
-    static Registry r = [] {
-        Registry reg;
-        load_plugin(std::string(PACKLAB_PLUGIN_OUTPUT_DIR) + "/voronoi.packlab.so", reg);
-        return reg;
-    }();
+    static Registry r = test::load_plugins({"voronoi"});
     return r;
 }
 
