@@ -74,7 +74,7 @@ std::vector<std::int32_t> spatial_order(const State& state, const PeriodicBox& b
 }
 
 void build_neighbor_list(const State& state, const PeriodicBox& box, double skin, const PairTable& pairs,
-                         NeighborList& list) {
+                         NeighborList& list, bool parallel) {
     const std::size_t N = state.size();
     const double cutoff_max = 2.0 * largest_radius(state) + skin;
     if (N > 0 && box.edge() <= 2.0 * cutoff_max)
@@ -119,7 +119,7 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
 
     list.offsets.assign(N + 1, 0);
     const auto n_signed = static_cast<std::int64_t>(N);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel)
     for (std::int64_t i = 0; i < n_signed; ++i) {
         std::int32_t count = 0;
         for_each_neighbor(static_cast<std::int32_t>(i), [&](std::int32_t) { ++count; });
@@ -127,7 +127,7 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
     }
     for (std::size_t i = 0; i < N; ++i) list.offsets[i + 1] += list.offsets[i];
     list.neighbors.resize(static_cast<std::size_t>(list.offsets[N]));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel)
     for (std::int64_t i = 0; i < n_signed; ++i) {
         // Sort by the neighbours' stable ids, carried with them (no indirect loads in the sort).
         thread_local std::vector<std::pair<std::int64_t, std::int32_t>> found;

@@ -67,7 +67,13 @@ std::vector<Schema> make_schemas() {
     s.back().add(real("safety", 0.2, "1", "time step = safety x min over pair types of sqrt(m_eff / K_n)", 0.0, 1.0, true))
         .add(real("time_step", 0, "s", "fixed time step; 0 = automatic", 0.0))
         .add(real("skin", 0.2, "r_S", "Verlet skin in units of the first species' radius", 0.0, {}, true))
-        .add(boolean("sort", true, "sort particles by cell at each neighbour rebuild (speed only)"));
+        .add(boolean("sort", true, "sort particles by cell at each neighbour rebuild (speed only)"))
+        // Measured on 2 cores (OMP_WAIT_POLICY=passive, as packlab sets it), scenes/quick.toml at
+        // 2000 steps per cycle: 2000 particles took the same time on 1 and 2 threads, 4000 ran
+        // 1.6x faster on 2, and 108 particles took 11x longer on 2 (1e6 undamped steps).
+        .add(integer("parallel_threshold", 2000,
+                     "below this many particles the engine runs on one thread (speed only: results are "
+                     "bit-identical for any thread count); 0 = always on every thread", 0));
     s.emplace_back("start", "Where the particles come from: a packing file, or random placement.");
     s.back().add(text("packing", std::string(""), "packing file to start from (relative to the scene file); empty = random placement"))
         .add(real("box_edge", 0, "file length unit", "box edge for a plain x y z r file", 0.0))
@@ -353,6 +359,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     e.fixed_time_step = integ.real("time_step") / u.time();
     e.skin = integ.real("skin");
     e.sort_spatially = integ.boolean("sort");
+    e.parallel_threshold = integ.integer("parallel_threshold");
 
     const ParamSet start = section("start");
     scene.start_packing = start.string("packing");

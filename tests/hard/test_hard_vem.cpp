@@ -283,7 +283,7 @@ TEST(HardVem, PackingIsBitIdenticalForAnySkinAndThreadCount) {
         omp_set_num_threads(run.threads);
         const std::string name = fmt::format("skin{}_threads{}", run.skin, run.threads);
         const VemOutcome o = run_vem_scene(fresh_dir("hard_vem", name),
-                                           vem_scene(150, 150, 0.40, keys, fmt::format("[integrator]\nskin = {}\n", run.skin)));
+                                           vem_scene(150, 150, 0.40, keys, fmt::format("[integrator]\nskin = {}\nparallel_threshold = 0\n", run.skin)));
         packings.push_back(o.result);
         names.push_back(name);
     }

@@ -19,6 +19,7 @@ Engine compressed_packing(double local_damping, double friction = 0.0, std::uint
     for (double& r : s.radius) r = 1.0;
     EngineConfig c = one_species(box, 1.0, friction > 0 ? 0.5 : 0.0, friction);
     c.local_damping = local_damping;
+    c.parallel_threshold = 0;  // 500 particles: on every thread anyway, so thread counts are compared
     return Engine(c, s);
 }
 

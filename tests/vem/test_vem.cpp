@@ -64,11 +64,13 @@ TEST(Vem, SmallRunReachesTheTargetWithinTheOverlapBound) {
 }
 
 TEST(Vem, SameSeedIsBitIdenticalAcrossRunsAndThreadCounts) {
+    // 300 particles run on one thread by default (parallel_threshold): force every thread.
+    const std::string text = small_scene("[integrator]\nparallel_threshold = 0\n");
     omp_set_num_threads(1);
-    const Outcome a = run_scene(temp_dir("one"), small_scene());
+    const Outcome a = run_scene(temp_dir("one"), text);
     omp_set_num_threads(2);
-    const Outcome b = run_scene(temp_dir("two"), small_scene());
-    const Outcome c = run_scene(temp_dir("again"), small_scene());
+    const Outcome b = run_scene(temp_dir("two"), text);
+    const Outcome c = run_scene(temp_dir("again"), small_scene());  // the default threshold
     ASSERT_EQ(a.packing.particles.size(), b.packing.particles.size());
     for (std::size_t i = 0; i < a.packing.particles.size(); ++i) {
         EXPECT_EQ(a.packing.particles[i].x, b.packing.particles[i].x);

@@ -36,6 +36,9 @@ struct EngineConfig {
     double fixed_time_step = 0.0;    // > 0 overrides the automatic step
     double skin = 0.2;               // Verlet skin
     bool sort_spatially = true;      // reorder particles by cell at every rebuild
+    // Below this many particles the loops run on one thread: waking the others costs more than it
+    // saves (measured: [integrator] parallel_threshold in scene.cpp). Results never depend on it.
+    std::int64_t parallel_threshold = 2000;
 
     PairLaw& law(int a, int b) { return laws[static_cast<std::size_t>(a * static_cast<int>(species.size()) + b)]; }
     const PairLaw& law(int a, int b) const { return laws[static_cast<std::size_t>(a * static_cast<int>(species.size()) + b)]; }

@@ -32,8 +32,9 @@ std::vector<std::int32_t> spatial_order(const State& state, const PeriodicBox& b
 // Every pair (i, j) with a contact law and centre distance below r_i + r_j + skin. Throws
 // std::invalid_argument if the box is smaller than twice the largest cutoff (minimum image
 // would be ambiguous); the engine turns that into a user-facing message.
+// `parallel` = false builds on the calling thread alone (the same list).
 void build_neighbor_list(const State& state, const PeriodicBox& box, double skin, const PairTable& pairs,
-                         NeighborList& list);
+                         NeighborList& list, bool parallel = true);
 
 // Reference O(N^2) version for tests.
 NeighborList brute_force_neighbor_list(const State& state, const PeriodicBox& box, double skin,

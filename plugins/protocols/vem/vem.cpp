@@ -182,6 +182,7 @@ void Vem::run(ProtocolContext& ctx) {
     config.fixed_time_step = scene.integrator.real("time_step") / u.time();
     config.skin = scene.integrator.real("skin");
     config.sort_spatially = scene.integrator.boolean("sort");
+    config.parallel_threshold = scene.integrator.integer("parallel_threshold");
     // Box edge from the structural particles alone: L = r_S (4 pi N_S / (3 Phi_S))^(1/3).
     config.box_edge = std::cbrt(4.0 * pi * static_cast<double>(v.n_structural) / (3.0 * v.volume_fraction));
     if (config.fixed_time_step > 0)
