@@ -5,6 +5,7 @@
 #include <QComboBox>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QInputDialog>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -145,14 +146,23 @@ void MainWindow::show_error(const QString& title, const QString& message) {
     statusBar()->showMessage(message, 20000);
 }
 
-bool MainWindow::open_path(const QString& path) {
+bool MainWindow::open_path(const QString& path, double box_edge) {
     const std::string p = path.toStdString();
     try {
+        if (box_edge <= 0.0 && QFileInfo(path).suffix() != "toml" && needs_box_edge(p)) {
+            bool ok = false;
+            box_edge = QInputDialog::getDouble(this, tr("Box edge"),
+                                               tr("%1 holds plain x y z r columns, which carry no box.\n"
+                                                  "The periodic box edge, in the file's length unit:")
+                                                   .arg(QFileInfo(path).fileName()),
+                                               1.0, 0.0, 1e300, 10, &ok);
+            if (!ok) return false;
+        }
         if (QFileInfo(path).suffix() == "toml") {
             m_scene->load_scene(p);
             show_tab("Run");
         } else {
-            auto doc = open_document(p);
+            auto doc = open_document(p, box_edge);
             add_document(std::move(doc), false);
         }
     } catch (const std::exception& e) {

@@ -30,7 +30,8 @@ public:
 
     // Opens a packing file, a run folder or a scene (*.toml). On failure shows an error dialog
     // (non-blocking), keeps what was open and returns false.
-    bool open_path(const QString& path);
+    // Plain x y z r columns ask for the box edge (m) unless `box_edge` > 0 gives it.
+    bool open_path(const QString& path, double box_edge = 0.0);
     // Writes the current tab's view (3D, slice, chart, run history, comparison) as a PNG.
     bool export_view(const QString& png_path);
     void set_color_by(const QString& quantity);

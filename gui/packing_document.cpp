@@ -59,7 +59,13 @@ std::string packing_in_folder(const fs::path& folder) {
 
 }  // namespace
 
-std::shared_ptr<PackingDocument> open_document(const std::string& path) {
+bool needs_box_edge(const std::string& path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) return false;
+    return packing_format_from_path(path) == PackingFormat::xyzr_columns;
+}
+
+std::shared_ptr<PackingDocument> open_document(const std::string& path, double box_edge) {
     std::error_code ec;
     if (!fs::exists(path, ec)) throw UserError(fmt::format("{}: no such file or folder", path));
     auto doc = std::make_shared<PackingDocument>();
@@ -73,11 +79,7 @@ std::shared_ptr<PackingDocument> open_document(const std::string& path) {
         doc->packing_file = path;
         doc->label = p.filename().string();
     }
-    const std::string ext = fs::path(doc->packing_file).extension().string();
-    if (ext == ".xyzr" || ext == ".txt")
-        throw UserError(fmt::format("{}: plain x y z r columns carry no box edge; open it with packlab analyze --box, "
-                                    "or convert it to a native .packing file", doc->packing_file));
-    doc->frame = frame_from_packing(read_packing(doc->packing_file));
+    doc->frame = frame_from_packing(read_packing(doc->packing_file, box_edge));
     if (fs::is_directory(p, ec)) {
         if (fs::is_regular_file(p / "results.json", ec)) doc->results = render::read_results((p / "results.json").string());
         if (fs::is_regular_file(p / "history.csv", ec)) doc->history = render::read_vem_history((p / "history.csv").string());

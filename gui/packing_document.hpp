@@ -30,8 +30,12 @@ struct PackingDocument {
 
 // Opens a packing file (every format the core reads, from its extension) or a run folder (its
 // packing file, results.json and history.csv when present). Nothing is shared with an earlier
-// document. UserError naming the file and the problem for anything missing or corrupt.
-std::shared_ptr<PackingDocument> open_document(const std::string& path);
+// document. Plain x y z r columns (*.xyzr, *.txt) carry no box: `box_edge` (m, > 0) gives it.
+// UserError naming the file and the problem for anything missing or corrupt.
+std::shared_ptr<PackingDocument> open_document(const std::string& path, double box_edge = 0.0);
+
+// True for the plain-column formats, which need a box edge to be opened.
+bool needs_box_edge(const std::string& path);
 
 // A document for a packing made in memory (a running scene's snapshot or its final packing).
 std::shared_ptr<PackingDocument> document_from_packing(const Packing& packing, std::string label, std::string source);

@@ -318,6 +318,21 @@ private slots:
         QVERIFY(!QFile::exists(out + "/packing.packing"));
     }
 
+    // Every format the core reads opens to the same particles: native, LAMMPS data, extended XYZ,
+    // and plain columns with the box edge given.
+    void opens_every_packing_format() {
+        const Packing p = two_species_packing(100, 50, 21);
+        auto w = window_with();
+        for (const char* name : {"f.packing", "f.data", "f.xyz", "f.xyzr"}) {
+            const std::string path = write_packing_file(m_dir, name, p);
+            QVERIFY2(w->open_path(QString::fromStdString(path), p.box_edge), qPrintable(w->last_error()));
+            const Frame& f = w->current_document()->frame;
+            QCOMPARE(f.size(), std::size_t(150));
+            QCOMPARE(f.box_edge, p.box_edge);
+        }
+        QCOMPARE(w->documents().size(), std::size_t(4));
+    }
+
     // A corrupt file gives an error dialog naming the file, and the open packing stays.
     void corrupt_file_keeps_the_packing() {
         auto w = window_with(m_packing_a);
