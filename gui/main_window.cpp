@@ -110,7 +110,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(m_color_box, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] { refresh_views(true); });
     connect(m_slice, &SliceWidget::geometry_changed, this, [this] { refresh_slice(); });
     connect(m_view3d, &View3DWidget::particle_picked, this, [this](long i) { show_pick(i); });
-    connect(m_metrics, &MetricsPanel::computed, this, [this] { m_compare->set_documents(m_docs); });
+    connect(m_metrics, &MetricsPanel::computed, this, [this] {
+        m_compare->set_documents(m_docs);
+        refresh_color_choices();  // a metric may have brought per-particle series
+    });
     connect(m_metrics, &MetricsPanel::failed, this, [this](const QString& m) { statusBar()->showMessage(m, 10000); });
     connect(m_scene, &ScenePanel::live_document, this, [this](std::shared_ptr<PackingDocument> doc) {
         add_document(std::move(doc), true);
@@ -220,15 +223,32 @@ void MainWindow::show_tab(const QString& name) {
         if (m_tabs->tabText(i) == name) m_tabs->setCurrentIndex(i);
 }
 
+void MainWindow::refresh_color_choices() {
+    const QString chosen = m_color_box->currentText();
+    QStringList items;
+    for (const auto& q : render::particle_quantity_names()) items << QString::fromStdString(q);
+    if (const auto doc = current_document())
+        for (const auto& q : doc->per_particle_columns()) items << QString::fromStdString(q);
+    QStringList now;
+    for (int i = 0; i < m_color_box->count(); ++i) now << m_color_box->itemText(i);
+    if (now == items) return;
+    m_color_box->blockSignals(true);
+    m_color_box->clear();
+    m_color_box->addItems(items);
+    m_color_box->setCurrentIndex(std::max(0, static_cast<int>(items.indexOf(chosen))));
+    m_color_box->blockSignals(false);
+}
+
 void MainWindow::refresh_views(bool keep_camera) {
     const auto doc = current_document();
     if (!doc) return;
+    refresh_color_choices();
     const std::string quantity = m_color_box->currentText().toStdString();
     render::View3DOptions o;
     try {
         if (quantity != "species") {
             o.values = doc->values_of(quantity, m_registry);
-            o.color_by = render::particle_quantity_label(quantity);
+            o.color_by = doc->quantity_label(quantity);
         }
         m_view3d->show_frame(doc->frame, o, keep_camera);
     } catch (const std::exception& e) {
@@ -254,7 +274,7 @@ void MainWindow::refresh_slice() {
     render::SliceOptions colors;
     const std::string quantity = m_color_box->currentText().toStdString();
     if (quantity != "species" && doc->values.count(quantity)) {
-        colors.color_by = render::particle_quantity_label(quantity);
+        colors.color_by = doc->quantity_label(quantity);
         colors.values = doc->values.at(quantity);
     }
     m_slice->show_frame(doc->frame, colors);

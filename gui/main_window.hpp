@@ -52,6 +52,7 @@ private:
     void select_document(int index);
     void refresh_views(bool keep_camera);
     void refresh_slice();
+    void refresh_color_choices();  // the base quantities plus the current packing's per-particle series
     void show_error(const QString& title, const QString& message);
     void show_pick(long index);
     void remember_recent(const QString& path);

@@ -239,6 +239,20 @@ private slots:
         QTest::qWait(50);
         const QImage chart = m->chart()->canvas()->snapshot();
         QVERIFY2(fraction_like(chart, render::palette_color(0)) > 0.0005, "no data points in the chart");
+        // The metric's per-particle series (first column id) became a colouring choice.
+        auto* color_by = w->findChild<QComboBox*>("color_by");
+        QVERIFY(color_by->findText("voronoi/volumes:nu") >= 0);
+        w->show_tab("3D");
+        w->set_color_by("voronoi/volumes:nu");
+        QTest::qWait(50);
+        const auto& nu = w->current_document()->values.at("voronoi/volumes:nu");
+        QCOMPARE(nu.size(), std::size_t(600));
+        double mean = 0;
+        for (double v : nu) mean += v / 600.0;
+        // nu is each cell's free volume over the mean free volume, so its mean is 1 by definition
+        // (a wrong column, e.g. volume_m3 ~ 1e-20 m^3, would not be).
+        QVERIFY2(std::abs(mean - 1.0) < 1e-9, qPrintable(QString::number(mean, 'g', 17)));
+        QVERIFY(fraction_like(w->view3d()->canvas()->snapshot(), render::palette_color(1)) < 0.001);
     }
 
     // The scene form refuses an impossible value with the loader's reason and blocks Run.
