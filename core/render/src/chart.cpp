@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fmt/format.h>
 #include <fstream>
 #include <map>
@@ -218,6 +219,16 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
     view->GetRenderer()->SetBackground(bg[0], bg[1], bg[2]);
     std::size_t drawn = 0;
     bool right = false;
+    // The data's extent per axis (as drawn: log10 on log axes), for ranges with a margin.
+    struct Extent {
+        double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+        void add(double v) { lo = std::min(lo, v), hi = std::max(hi, v); }
+    } x_extent, y_extent, y2_extent;
+    struct DrawnPoint {
+        double x, y;
+        bool right;
+    };
+    std::vector<DrawnPoint> drawn_points;  // for placing the legend where the data is not
     for (std::size_t k = 0; k < curves.size(); ++k) {
         const Curve& c = curves[k];
         if (c.x.size() != c.y.size())
@@ -234,6 +245,10 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
             // nothing with vtkAxis::SetLogScale here (seen in the run report's sigma/E plot).
             xa->InsertNextValue(o.log_x ? std::log10(xv) : xv);
             ya->InsertNextValue(o.log_y && !c.right_axis ? std::log10(yv) : yv);
+            x_extent.add(xa->GetValue(xa->GetNumberOfTuples() - 1));
+            (c.right_axis ? y2_extent : y_extent).add(ya->GetValue(ya->GetNumberOfTuples() - 1));
+            drawn_points.push_back({xa->GetValue(xa->GetNumberOfTuples() - 1), ya->GetValue(ya->GetNumberOfTuples() - 1),
+                                    c.right_axis});
         }
         if (xa->GetNumberOfTuples() == 0) continue;
         vtkNew<vtkTable> table;
@@ -269,14 +284,46 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
         detail::style_text(a->GetLabelProperties(), font * 5 / 6);
         a->GetPen()->SetColorF(fg[0], fg[1], fg[2]);
     };
+    // VTK fits its axes to the data exactly, so points at the ends were cut in half: 4 % margins.
+    const auto fit_axis = [&](int which, const Extent& e) {
+        if (!(e.lo <= e.hi)) return;
+        const double span = e.hi - e.lo;
+        const double pad = span > 0.0 ? 0.04 * span : std::max(0.05 * std::abs(e.lo), 0.5);
+        vtkAxis* a = chart->GetAxis(which);
+        a->SetBehavior(vtkAxis::FIXED);
+        a->SetRange(e.lo - pad, e.hi + pad);
+    };
+    fit_axis(vtkAxis::BOTTOM, x_extent);
+    fit_axis(vtkAxis::LEFT, y_extent);
+    if (right) fit_axis(vtkAxis::RIGHT, y2_extent);
     style_axis(vtkAxis::BOTTOM, o.x_label, o.log_x);
     style_axis(vtkAxis::LEFT, o.y_label, o.log_y);
     if (right) style_axis(vtkAxis::RIGHT, o.y2_label, false);
     chart->SetShowLegend(o.legend);
     if (o.legend) {
         vtkChartLegend* legend = chart->GetLegend();
-        legend->SetHorizontalAlignment(vtkChartLegend::RIGHT);
-        legend->SetVerticalAlignment(vtkChartLegend::TOP);
+        // The corner whose quarter-box (40 % of the width, 30 % of the height) holds the fewest
+        // points, top right first: a legend over the data hides it (VEM histories rise at the end).
+        const auto norm = [](double v, const Extent& e) {
+            return e.hi > e.lo ? (v - e.lo) / (e.hi - e.lo) : 0.5;
+        };
+        int best = 0;
+        std::size_t best_count = std::numeric_limits<std::size_t>::max();
+        const int corners[4][2] = {{vtkChartLegend::RIGHT, vtkChartLegend::TOP},
+                                   {vtkChartLegend::LEFT, vtkChartLegend::TOP},
+                                   {vtkChartLegend::RIGHT, vtkChartLegend::BOTTOM},
+                                   {vtkChartLegend::LEFT, vtkChartLegend::BOTTOM}};
+        for (int k = 0; k < 4; ++k) {
+            const bool at_right = corners[k][0] == vtkChartLegend::RIGHT, at_top = corners[k][1] == vtkChartLegend::TOP;
+            std::size_t count = 0;
+            for (const DrawnPoint& pt : drawn_points) {
+                const double u = norm(pt.x, x_extent), v = norm(pt.y, pt.right ? y2_extent : y_extent);
+                count += (at_right ? u > 0.6 : u < 0.4) && (at_top ? v > 0.7 : v < 0.3);
+            }
+            if (count < best_count) best = k, best_count = count;
+        }
+        legend->SetHorizontalAlignment(corners[best][0]);
+        legend->SetVerticalAlignment(corners[best][1]);
         legend->SetLabelSize(font * 5 / 6);
     }
     view->GetScene()->AddItem(chart);
