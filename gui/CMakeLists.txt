@@ -42,7 +42,7 @@ if(PACKLAB_BUILD_TESTS)
     OUTPUT_DIRECTORY "${_gui_plugins}" NO_INSTALL)
   add_executable(test_gui "${_gui_tests}/test_gui.cpp")
   target_link_libraries(test_gui PRIVATE packlab_gui_lib Qt5::Test)
-  target_compile_definitions(test_gui PRIVATE PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  target_compile_definitions(test_gui PRIVATE PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}" PACKLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PACKLAB_GUI_TEST_PLUGIN_DIR="${_gui_plugins}")
   add_dependencies(test_gui gui_test_radius_plugin coordination voronoi vem)
   # RENDERING.md: OSMesa or the GLX shim in the GUI would capture its GL calls on a desktop with a
@@ -51,7 +51,7 @@ if(PACKLAB_BUILD_TESTS)
     COMMAND bash -c "! ldd \"$<TARGET_FILE:packlab-gui>\" | grep -E -i 'osmesa|glx_shim'")
   set_tests_properties(gui.links_no_osmesa PROPERTIES LABELS gui)
   foreach(_case opens_a_packing_in_3d hidden_3d_view_draws_when_shown slice_follows_the_slider picks_a_particle computes_a_metric_with_a_chart
-          scene_form_refuses_invalid_values runs_a_tiny_scene_to_the_end cancel_stops_within_a_second
+          scene_form_refuses_invalid_values runs_a_tiny_scene_to_the_end runs_a_plain_scene cancel_stops_within_a_second
           opens_every_packing_format corrupt_file_keeps_the_packing compares_two_packings exports_the_view_as_png colours_by_coordination
           plugin_on_the_path_shows_up screenshot_for_the_readme)
     add_test(NAME gui.${_case}

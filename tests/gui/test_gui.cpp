@@ -300,6 +300,25 @@ private slots:
         QVERIFY(w->current_document()->result("coordination"));
     }
 
+    // A plain job (no protocol) gets the plain job's sections as forms and runs to its packing.
+    void runs_a_plain_scene() {
+        auto w = window_with(std::string(PACKLAB_SOURCE_DIR) + "/scenes/relax.toml");
+        auto* panel = w->scene_panel();
+        for (const char* section : {"scene", "box", "damping", "integrator", "start", "relax", "output"})
+            QVERIFY2(panel->form(section), section);
+        QVERIFY(!panel->form("protocol"));
+        QVERIFY(panel->edit("relax", "steps", "2000").isEmpty());
+        QVERIFY(!panel->edit("box", "volume_fraction", "0.8").isEmpty());  // above FCC (0.7405): refused
+        QVERIFY(panel->edit("box", "volume_fraction", "0.64").isEmpty());  // the file's value again
+        const QString out = m_dir.filePath("relax_out");
+        panel->set_output_dir(out);
+        QVERIFY(panel->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 120000);
+        QCOMPARE(QString::fromStdString(w->current_document()->label), QString("relax"));
+        QCOMPARE(w->current_document()->frame.size(), std::size_t(2000));
+        QVERIFY(QFile::exists(out + "/packing.packing") && QFile::exists(out + "/stages.csv"));
+    }
+
     // Cancel stops a running scene within a second, keeps the last finished stage loaded, and the
     // checkpoint on disk is that stage (the stage in progress is discarded).
     void cancel_stops_within_a_second() {
