@@ -133,7 +133,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
                                  : tr("plugin problem: %1").arg(plugin_problem));
 }
 
-MainWindow::~MainWindow() = default;
+MainWindow::~MainWindow() {
+    // The tabs' worker threads use the registry and the documents, which are members and so go
+    // before QObject deletes the children: delete the tabs first (their destructors stop a running
+    // scene within a second and join a metric being computed).
+    delete m_tabs;
+}
 
 std::shared_ptr<PackingDocument> MainWindow::current_document() const {
     return m_current >= 0 ? m_docs[static_cast<std::size_t>(m_current)] : nullptr;

@@ -366,6 +366,22 @@ private slots:
         QCOMPARE(w->documents().size(), std::size_t(4));
     }
 
+    // Closing the window while a scene runs stops the run (within a second) and crashes nothing.
+    void closing_during_a_run_stops_it() {
+        auto w = window_with(tiny_scene(m_dir, "closing", "max_cycles = 200\n", 40000));
+        w->scene_panel()->set_output_dir(m_dir.filePath("closing_out"));
+        bool live = false;
+        connect(w->scene_panel(), &gui::ScenePanel::live_document, this, [&live] { live = true; });
+        QVERIFY(w->scene_panel()->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(live, 60000);
+        QElapsedTimer timer;
+        timer.start();
+        w.reset();
+        qInfo("closing took %lld ms", static_cast<long long>(timer.elapsed()));
+        QVERIFY(timer.elapsed() < 2000);
+        QVERIFY(QFile::exists(m_dir.filePath("closing_out/checkpoint.bin")));  // resumable
+    }
+
     // A corrupt file gives an error dialog naming the file, and the open packing stays.
     void corrupt_file_keeps_the_packing() {
         auto w = window_with(m_packing_a);
