@@ -13,6 +13,7 @@
 
 #include "packlab/error.hpp"
 #include "packlab/render/chart.hpp"
+#include "packlab/render/slice_view.hpp"
 #include "packlab/version.hpp"
 #include "render_command.hpp"
 
@@ -141,15 +142,27 @@ std::vector<std::string> write_run_report(const ReportInput& in, std::ostream& l
     // A protocol may make no packing (a test or a pure analysis protocol): then there is no slice.
     const bool has_packing = in.packing != nullptr && !in.packing->particles.empty();
     if (has_packing) {
-        attempt({"slice.png", "Slice through the final packing: a slab 3 particle diameters thick at z = L/2, "
-                              "seen along z (particles that cut or lie in the slab).", ""},
-                [&](const std::string& png) {
-                    SliceRequest r;
-                    r.packing_path = in.scene_name.empty() ? "packing" : in.scene_name;
-                    r.width = r.height = in.slice_size;
-                    r.title = in.scene_name.empty() ? std::string() : in.scene_name;
-                    render_slice_png(frame_from_packing(*in.packing), r, png);
-                });
+        const Frame frame = frame_from_packing(*in.packing);
+        // The slab at z = L/2, unless a sparse packing leaves it empty (a cluster, a few particles
+        // in a big box): then it is centred on the median particle, so the report still shows one.
+        SliceRequest r;
+        r.packing_path = in.scene_name.empty() ? "packing" : in.scene_name;
+        r.width = r.height = in.slice_size;
+        r.title = in.scene_name.empty() ? std::string() : in.scene_name;
+        std::string where = "at z = L/2";
+        render::SliceOptions probe;
+        probe.axis = 2;
+        probe.at = r.at;
+        probe.thickness = r.thickness;
+        if (render::particles_in_slab(frame, probe).empty()) {
+            std::vector<double> z = frame.z;
+            std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+            r.at = z[z.size() / 2] / frame.box_edge;
+            where = fmt::format("at z = {:.3f} L, the median particle's height (the slab at L/2 holds no particle)", r.at);
+        }
+        attempt({"slice.png", fmt::format("Slice through the final packing: a slab 3 particle diameters thick {}, "
+                                          "seen along z (particles that cut or lie in the slab).", where), ""},
+                [&](const std::string& png) { render_slice_png(frame, r, png); });
     }
     for (const auto& result : in.results) {
         const std::string series = report_series(result);

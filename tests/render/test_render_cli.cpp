@@ -414,6 +414,26 @@ TEST(RenderCli, RunLeavesAReportWithSliceChartsAndIndex) {
     EXPECT_EQ(html.find("could not be drawn"), std::string::npos);
 }
 
+// Regression (bench/peers.sh failed on its 200-particle warm-up): when the slab at L/2 holds no
+// particle, the report's slice moves to the median particle's height instead of failing the run.
+TEST(RenderCli, ReportSliceOfASparsePackingIsCentredOnItsParticles) {
+    const fs::path dir = fresh("report_sparse");
+    // Two spheres near the bottom of a 20 um box, far from the slab at z = 10 um (1.5 um half-thickness).
+    std::ofstream(dir / "start.packing") << "# packlab packing 1\nbox_edge 2e-5\nspecies 1 S\nparticles 2\n"
+                                            "# id species x y z r\n"
+                                            "1 0 5e-6 5e-6 2e-6 5e-7\n2 0 1.2e-5 1.2e-5 2.5e-6 5e-7\n";
+    std::ofstream(dir / "s.toml") << "[[species]]\nname = \"S\"\nradius = 5e-7\ndensity = 2500.0\n"
+                                     "normal_stiffness = 1e3\nshear_stiffness = 0.0\n"
+                                     "[[contact]]\nbetween = [\"S\", \"S\"]\n[start]\npacking = \"start.packing\"\n"
+                                     "[relax]\nsteps = 10\n[output]\nformats = [\"native\"]\n";
+    const fs::path out = dir / "out";
+    ASSERT_EQ(run("run " + (dir / "s.toml").string() + " -o " + out.string(), dir), 0) << slurp(dir / "stderr.txt");
+    EXPECT_TRUE(fs::exists(out / "slice.png"));
+    const std::string html = slurp(out / "index.html");
+    EXPECT_NE(html.find("the median particle"), std::string::npos);
+    EXPECT_EQ(html.find("could not be drawn"), std::string::npos);
+}
+
 TEST(RenderCli, AReportThatCannotBeDrawnIsExitThreeAfterTheData) {
     const fs::path dir = fresh("report_fails");
     std::ofstream(dir / "tiny.toml") << tiny_scene;
