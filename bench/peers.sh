@@ -65,8 +65,8 @@ median() {  # median of the arguments (n/a if any is n/a)
 run_packlab() {
     local w="$1" t="$2" tag="$3" data="${4:-$peers/$1.data}" out="$work/$3" mem="$work/$3.time"
     # No packing file is written (LAMMPS writes none either): its text would add ~200 B/particle
-    # to the peak memory.
-    local cmd=(env OMP_WAIT_POLICY=passive "$packlab" run "$scenes/$w.toml" -o "$out" --threads "$t"
+    # to the peak memory. No report either: rendering it (OSMesa, VTK) is not the engine's memory.
+    local cmd=(env OMP_WAIT_POLICY=passive "$packlab" run "$scenes/$w.toml" -o "$out" --threads "$t" --no-report
                --set "relax.steps=$steps" --set "relax.log_every=$steps" --set "relax.check_every=$steps"
                --set "start.packing=\"$data\"" --set "output.formats=[]")
     if [[ -n "$timer" ]]; then cmd=("$timer" -v -o "$mem" "${cmd[@]}"); fi

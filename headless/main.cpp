@@ -108,6 +108,7 @@ std::string read_whole_file(const std::string& path) {
 
 struct RunArgs {
     std::string scene_path, out_dir, resume_dir;
+    bool no_report = false;  // skip slice.png, the charts and index.html (sweeps, benchmarks)
     std::vector<std::string> sets;
     int threads = 0;
 };
@@ -227,6 +228,7 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
         print_results(outcome.results);
         std::cout << "metrics written to " << (fs::path(a.out_dir) / "results.json").string() << "\n";
     }
+    if (a.no_report) return 0;
     return finish_run(scene, registry, outcome.packing, std::move(outcome.results), a.out_dir);
 }
 
@@ -338,6 +340,9 @@ int main(int argc, char** argv) {
     run->add_option("--threads", run_args.threads, "OpenMP threads (0 = the scene's, else all cores)");
     run->add_option("--resume", run_args.resume_dir,
                     "continue the protocol run checkpointed in DIR (its scene and overrides are read from DIR)");
+    run->add_flag("--no-report", run_args.no_report,
+                  "write the data only: no slice.png, charts or index.html (for sweeps and benchmarks; "
+                  "`packlab render` draws them later)");
 
     CLI::App* list = app.add_subcommand("list", "list the loaded components (by kind) and plugins");
     list->fallthrough();

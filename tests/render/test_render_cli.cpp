@@ -434,6 +434,18 @@ TEST(RenderCli, ReportSliceOfASparsePackingIsCentredOnItsParticles) {
     EXPECT_EQ(html.find("could not be drawn"), std::string::npos);
 }
 
+TEST(RenderCli, NoReportWritesTheDataOnly) {
+    const fs::path dir = fresh("no_report");
+    std::ofstream(dir / "tiny.toml") << tiny_scene;
+    const fs::path out = dir / "out";
+    ASSERT_EQ(run("run " + (dir / "tiny.toml").string() + " -o " + out.string() + " --no-report", dir), 0)
+        << slurp(dir / "stderr.txt");
+    EXPECT_TRUE(fs::exists(out / "results.json"));
+    EXPECT_TRUE(fs::exists(out / "packing.packing"));
+    for (const char* f : {"slice.png", "index.html", "pore_size_exclusion_probability.png"})
+        EXPECT_FALSE(fs::exists(out / f)) << f;
+}
+
 TEST(RenderCli, AReportThatCannotBeDrawnIsExitThreeAfterTheData) {
     const fs::path dir = fresh("report_fails");
     std::ofstream(dir / "tiny.toml") << tiny_scene;
