@@ -16,6 +16,7 @@
 #include <set>
 
 #include "chart_widget.hpp"
+#include "packlab/error.hpp"
 #include "packlab/render/chart.hpp"
 #include "vtk_canvas.hpp"
 
@@ -72,6 +73,7 @@ void CompareView::set_documents(const std::vector<std::shared_ptr<PackingDocumen
         item->setCheckState(was_checked.count(d.get()) ? Qt::Checked : Qt::Unchecked);
         for (const auto& r : d->results)
             for (const auto& s : r.series) series.insert(r.metric + "/" + s.name);
+        if (d->history) series.insert("vem/history");  // run folders: CN and overlap per stage
     }
     for (const auto& s : series)
         if (m_series->findText(QString::fromStdString(s)) < 0) m_series->addItem(QString::fromStdString(s));
@@ -126,6 +128,14 @@ bool CompareView::compare(const QString& metric_series) {
         render::ChartOptions options;
         int color = 0;
         for (const auto& d : docs) {
+            if (metric == "vem") {
+                // The VEM history of run folders (read from history.csv), not a metric.
+                if (!d->history) throw UserError(fmt::format("{} has no VEM history (open a VEM run folder)", d->label));
+                if (curves.empty()) options = render::chart_options_for_series(*d->history, series);
+                for (auto& c : render::curves_for_series(*d->history, series, d->label, color)) curves.push_back(std::move(c));
+                ++color;
+                continue;
+            }
             if (!d->result(metric)) {
                 const auto& info = m_registry.require(ComponentKind::metric, metric);
                 const toml::table none;

@@ -424,6 +424,30 @@ private slots:
         QVERIFY(fraction_like(right, render::palette_color(0)) > 0.01);
     }
 
+    // Run folders compare by their VEM histories too: CN and overlap per stage of each, overlaid.
+    void compares_vem_histories_of_run_folders() {
+        const Packing p = two_species_packing(100, 0, 31);
+        for (const char* name : {"run_a", "run_b"}) {
+            QDir(m_dir.path()).mkpath(name);
+            write_packing(m_dir.filePath(QString(name) + "/packing.packing").toStdString(), p);
+            std::ofstream(m_dir.filePath(QString(name) + "/history.csv").toStdString())
+                << "stage,index,void_radius_rS,cn,max_overlap\nblowup,1,0.1,0.5,0.01\ncycle,1,0.2,2.5,0.02\n"
+                << "cycle,2,0.3," << (name[4] == 'a' ? "4.8" : "4.1") << ",0.04\n";
+        }
+        auto w = window_with(m_dir.filePath("run_a").toStdString());
+        QVERIFY(w->open_path(m_dir.filePath("run_b")));
+        QCOMPARE(w->documents().size(), std::size_t(2));
+        QVERIFY(w->compare()->series_box()->findText("vem/history") >= 0);
+        w->show_tab("Compare");
+        QTest::qWait(50);
+        w->compare()->set_checked({0, 1});
+        QVERIFY(w->compare()->compare("vem/history"));
+        QTest::qWait(50);
+        const QImage chart = w->compare()->chart()->canvas()->snapshot();
+        QVERIFY2(fraction_like(chart, render::palette_color(0)) > 0.0003, "first run's history missing");
+        QVERIFY2(fraction_like(chart, render::palette_color(1)) > 0.0003, "second run's history missing");
+    }
+
     // Export writes the current view as a PNG that reads back with the view's content.
     void exports_the_view_as_png() {
         auto w = window_with(m_packing_a);
