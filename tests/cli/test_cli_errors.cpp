@@ -67,13 +67,6 @@ std::string with_line(int number, const std::string& text) {
 // The tiny scene with `extra` appended; its first line is line 21.
 std::string appended(const std::string& extra) { return tiny_scene() + extra; }
 
-std::string read_file(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 void write_file(const fs::path& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out << text;
@@ -89,6 +82,7 @@ std::vector<std::string> lines_of(const std::string& text) {
 }
 
 using packlab::testing::shell_quote;
+using packlab::testing::slurp;
 
 struct RunResult {
     int exit_code = -1;
@@ -100,7 +94,7 @@ struct RunResult {
 std::map<std::string, std::string> snapshot(const fs::path& dir) {
     std::map<std::string, std::string> files;
     for (const auto& e : fs::recursive_directory_iterator(dir))
-        files[fs::relative(e.path(), dir).string()] = e.is_regular_file() ? read_file(e.path()) : "<not a file>";
+        files[fs::relative(e.path(), dir).string()] = e.is_regular_file() ? slurp(e.path()) : "<not a file>";
     return files;
 }
 
@@ -131,8 +125,8 @@ protected:
         RunResult r;
         if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
         else if (status != -1 && WIFSIGNALED(status)) r.exit_code = 128 + WTERMSIG(status);
-        r.out = read_file(out);
-        r.err = read_file(err);
+        r.out = slurp(out);
+        r.err = slurp(err);
         fs::remove(out);
         fs::remove(err);
         return r;
@@ -193,11 +187,11 @@ TEST_F(CliErrors, ValidTinySceneWritesAllOutputsAndListsFrictionlessEffects) {
     }
     for (const auto& e : fs::directory_iterator(out))
         EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "left behind: " << e.path();
-    const std::string log = read_file(out / "run.log");
+    const std::string log = slurp(out / "run.log");
     EXPECT_NE(log.find("effects built"), std::string::npos) << log;
     EXPECT_NE(log.find("no shear springs"), std::string::npos) << log;
     EXPECT_EQ(log.find("shear spring K_s"), std::string::npos) << log;
-    EXPECT_EQ(read_file(out / "packing.packing").rfind("# packlab packing 1\n", 0), 0u);
+    EXPECT_EQ(slurp(out / "packing.packing").rfind("# packlab packing 1\n", 0), 0u);
 }
 
 TEST_F(CliErrors, FrictionWithShearStiffnessBuildsShearSprings) {
@@ -208,7 +202,7 @@ TEST_F(CliErrors, FrictionWithShearStiffnessBuildsShearSprings) {
     const fs::path out = file("out");
     const RunResult r = run({"run", scene_path(), "-o", out.string(), "--threads", "1"});
     ASSERT_EQ(r.exit_code, 0) << "stderr:\n" << r.err;
-    const std::string log = read_file(out / "run.log");
+    const std::string log = slurp(out / "run.log");
     EXPECT_NE(log.find("shear spring"), std::string::npos) << log;
     EXPECT_EQ(log.find("no shear springs"), std::string::npos) << log;
 }
@@ -218,7 +212,7 @@ TEST_F(CliErrors, FrictionWithoutShearStiffnessBuildsNoShearSprings) {
     const fs::path out = file("out");
     const RunResult r = run({"run", scene_path(), "-o", out.string(), "--threads", "1"});
     ASSERT_EQ(r.exit_code, 0) << "stderr:\n" << r.err;
-    const std::string log = read_file(out / "run.log");
+    const std::string log = slurp(out / "run.log");
     EXPECT_NE(log.find("no shear springs"), std::string::npos) << log;
     EXPECT_EQ(log.find("shear spring K_s"), std::string::npos) << log;
 }

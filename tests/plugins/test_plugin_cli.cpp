@@ -25,19 +25,13 @@ const std::string packlab_binary = PACKLAB_BINARY_DIR "/headless/packlab";
 const std::string root = PACKLAB_TEST_PLUGIN_ROOT;
 std::string plugin(const std::string& rel) { return root + "/" + rel + ".packlab.so"; }
 
-std::string read_file(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 void write_file(const fs::path& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out << text;
 }
 
 using packlab::testing::shell_quote;
+using packlab::testing::slurp;
 
 struct RunResult {
     int exit_code = -1;
@@ -76,8 +70,8 @@ protected:
         const int status = std::system(command.c_str());
         RunResult r;
         if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-        r.out = read_file(out);
-        r.err = read_file(err);
+        r.out = slurp(out);
+        r.err = slurp(err);
         fs::remove(out);
         fs::remove(err);
         return r;
@@ -188,14 +182,14 @@ TEST_F(PluginCli, ProtocolSceneRunsThroughTheProtocol) {
                              plugin("good/good"), "--set", "protocol.count=5"});
     ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
     EXPECT_TRUE(contains(r.out, "test_noop: ran")) << r.out;
-    const std::string marker = read_file(file("out") / "noop-ran.txt");
+    const std::string marker = slurp(file("out") / "noop-ran.txt");
     EXPECT_TRUE(contains(marker, "ran test.good 1.0.0")) << marker;
     EXPECT_TRUE(contains(marker, "count 5")) << marker;
     EXPECT_TRUE(contains(marker, "resume -")) << marker;
     EXPECT_TRUE(contains(marker, "seed 11")) << marker;
     // What --resume needs: the scene, byte for byte, and the overrides.
-    EXPECT_EQ(read_file(file("out") / "scene.toml"), noop_scene);
-    EXPECT_EQ(read_file(file("out") / "overrides.txt"), "protocol.count=5\n");
+    EXPECT_EQ(slurp(file("out") / "scene.toml"), noop_scene);
+    EXPECT_EQ(slurp(file("out") / "overrides.txt"), "protocol.count=5\n");
 }
 
 TEST_F(PluginCli, ResumeReadsTheSceneAndOverridesFromTheFolder) {
@@ -207,10 +201,10 @@ TEST_F(PluginCli, ResumeReadsTheSceneAndOverridesFromTheFolder) {
     fs::remove(file("out") / "noop-ran.txt");
     r = run({"run", "--resume", file("out").string(), "--plugin", plugin("good/good")});
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const std::string marker = read_file(file("out") / "noop-ran.txt");
+    const std::string marker = slurp(file("out") / "noop-ran.txt");
     EXPECT_TRUE(contains(marker, "count 6")) << marker;
     EXPECT_TRUE(contains(marker, "resume " + file("out").string())) << marker;
-    EXPECT_EQ(read_file(file("out") / "scene.toml"), noop_scene);
+    EXPECT_EQ(slurp(file("out") / "scene.toml"), noop_scene);
 }
 
 TEST_F(PluginCli, ResumeErrors) {
@@ -276,16 +270,16 @@ TEST_F(PluginCli, InterruptRequestsAStop) {
     }
     const fs::path marker = fs::path(out) / "noop-ran.txt";
     for (int i = 0; i < 1000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    ASSERT_TRUE(fs::exists(marker)) << read_file(file("log.txt"));
+    ASSERT_TRUE(fs::exists(marker)) << slurp(file("log.txt"));
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     kill(pid, SIGINT);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
-    ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal: " << read_file(file("log.txt"));
-    EXPECT_EQ(WEXITSTATUS(status), 130) << read_file(file("log.txt"));
-    EXPECT_TRUE(contains(read_file(marker), "stopped\n")) << read_file(marker);
-    EXPECT_FALSE(contains(read_file(marker), "not stopped")) << read_file(marker);
-    EXPECT_TRUE(contains(read_file(file("log.txt")), "--resume")) << read_file(file("log.txt"));
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal: " << slurp(file("log.txt"));
+    EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(file("log.txt"));
+    EXPECT_TRUE(contains(slurp(marker), "stopped\n")) << slurp(marker);
+    EXPECT_FALSE(contains(slurp(marker), "not stopped")) << slurp(marker);
+    EXPECT_TRUE(contains(slurp(file("log.txt")), "--resume")) << slurp(file("log.txt"));
 }
 
 }  // namespace

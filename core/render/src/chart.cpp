@@ -5,9 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <fmt/format.h>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
@@ -330,14 +328,9 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
 }
 
 Result read_vem_history(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw UserError(fmt::format("{}: cannot read the VEM history (missing or unreadable)", path));
-    std::string line;
-    if (!std::getline(in, line) || line.empty())
-        throw UserError(fmt::format("{}: the VEM history is empty (no header line)", path));
-    const auto split = detail::split_csv_line;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::vector<std::string> header = split(line);
+    const detail::CsvText text = detail::read_csv_text(path, "cannot read the VEM history (missing or unreadable)",
+                                                       "the VEM history is empty (no header line)");
+    const std::vector<std::string>& header = text.header;
     const int stage_col = [&] {
         for (std::size_t c = 0; c < header.size(); ++c)
             if (header[c] == "stage") return static_cast<int>(c);
@@ -345,7 +338,9 @@ Result read_vem_history(const std::string& path) {
     }();
     bool has_cn = false;
     for (const auto& h : header) has_cn = has_cn || h == "cn";
-    if (!has_cn) throw UserError(fmt::format("{}: not a VEM history: no 'cn' column in the header '{}'", path, line));
+    if (!has_cn)
+        throw UserError(fmt::format("{}: not a VEM history: no 'cn' column in the header '{}'", path,
+                                    fmt::join(header, ",")));
     Result r;
     r.metric = "vem";
     ResultSeries s;
@@ -356,23 +351,11 @@ Result read_vem_history(const std::string& path) {
         if (static_cast<int>(c) != stage_col) s.columns.push_back(header[c]);
     if (stage_col >= 0) s.columns.push_back("stage_code");
     std::map<std::string, int> stages;
-    int line_no = 1;
-    while (std::getline(in, line)) {
-        ++line_no;
-        if (!line.empty() && line.back() == '\r') line.pop_back();
-        if (line.empty()) continue;
-        const auto f = split(line);
-        if (f.size() != header.size())
-            throw UserError(fmt::format("{}:{}: {} fields, the header has {}", path, line_no, f.size(), header.size()));
+    for (const auto& text_row : text.rows) {
+        const auto& f = text_row.fields;
         std::vector<double> row{static_cast<double>(s.rows.size())};
-        for (std::size_t c = 0; c < f.size(); ++c) {
-            if (static_cast<int>(c) == stage_col) continue;
-            char* end = nullptr;
-            const double v = std::strtod(f[c].c_str(), &end);
-            if (f[c].empty() || end != f[c].c_str() + f[c].size())
-                throw UserError(fmt::format("{}:{}: '{}' in column '{}' is not a number", path, line_no, f[c], header[c]));
-            row.push_back(v);
-        }
+        for (std::size_t c = 0; c < f.size(); ++c)
+            if (static_cast<int>(c) != stage_col) row.push_back(detail::csv_number(path, text_row.line, f[c], header[c]));
         if (stage_col >= 0) {
             auto it = stages.emplace(f[stage_col], static_cast<int>(stages.size())).first;
             row.push_back(it->second);

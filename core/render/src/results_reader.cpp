@@ -18,13 +18,48 @@ namespace packlab::render {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> detail::split_csv_line(const std::string& line) {
+namespace {
+
+std::vector<std::string> split_csv_line(const std::string& line) {
     std::vector<std::string> fields;
     std::stringstream ss(line);
     std::string cell;
     while (std::getline(ss, cell, ',')) fields.push_back(cell);
     if (!line.empty() && line.back() == ',') fields.emplace_back();  // a trailing empty field
     return fields;
+}
+
+}  // namespace
+
+detail::CsvText detail::read_csv_text(const std::string& path, const std::string& cannot_read,
+                                      const std::string& no_header) {
+    std::ifstream in(path);
+    if (!in) throw UserError(fmt::format("{}: {}", path, cannot_read));
+    std::string line;
+    if (!std::getline(in, line) || line.empty()) throw UserError(fmt::format("{}: {}", path, no_header));
+    if (line.back() == '\r') line.pop_back();
+    CsvText text;
+    text.header = split_csv_line(line);
+    int line_no = 1;
+    while (std::getline(in, line)) {
+        ++line_no;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.empty()) continue;
+        auto fields = split_csv_line(line);
+        if (fields.size() != text.header.size())
+            throw UserError(fmt::format("{}:{}: {} fields, the header has {}", path, line_no, fields.size(),
+                                        text.header.size()));
+        text.rows.push_back({line_no, std::move(fields)});
+    }
+    return text;
+}
+
+double detail::csv_number(const std::string& path, int line, const std::string& field, const std::string& column) {
+    char* end = nullptr;
+    const double v = std::strtod(field.c_str(), &end);
+    if (field.empty() || end != field.c_str() + field.size())
+        throw UserError(fmt::format("{}:{}: '{}' in column '{}' is not a number", path, line, field, column));
+    return v;
 }
 using json = nlohmann::ordered_json;  // keeps the file's order of metrics, fits, parameters
 
@@ -51,32 +86,14 @@ double number(const json& j, const char* key) {
 }
 
 ResultSeries read_csv(const std::string& path, const std::string& name) {
-    std::ifstream in(path);
-    if (!in) throw UserError(fmt::format("{}: cannot read the series file", path));
+    const detail::CsvText text = detail::read_csv_text(path, "cannot read the series file", "empty series file (no header)");
     ResultSeries s;
     s.name = name;
-    std::string line;
-    const auto split = detail::split_csv_line;
-    if (!std::getline(in, line) || line.empty()) throw UserError(fmt::format("{}: empty series file (no header)", path));
-    if (line.back() == '\r') line.pop_back();
-    s.columns = split(line);
-    int line_no = 1;
-    while (std::getline(in, line)) {
-        ++line_no;
-        if (!line.empty() && line.back() == '\r') line.pop_back();
-        if (line.empty()) continue;
-        const auto f = split(line);
-        if (f.size() != s.columns.size())
-            throw UserError(fmt::format("{}:{}: {} fields, the header has {}", path, line_no, f.size(), s.columns.size()));
+    s.columns = text.header;
+    for (const auto& r : text.rows) {
         std::vector<double> row;
-        row.reserve(f.size());
-        for (std::size_t c = 0; c < f.size(); ++c) {
-            char* end = nullptr;
-            const double v = std::strtod(f[c].c_str(), &end);
-            if (f[c].empty() || end != f[c].c_str() + f[c].size())
-                throw UserError(fmt::format("{}:{}: '{}' in column '{}' is not a number", path, line_no, f[c], s.columns[c]));
-            row.push_back(v);
-        }
+        row.reserve(r.fields.size());
+        for (std::size_t c = 0; c < r.fields.size(); ++c) row.push_back(detail::csv_number(path, r.line, r.fields[c], s.columns[c]));
         s.rows.push_back(std::move(row));
     }
     return s;
