@@ -9,13 +9,12 @@
 #include <QSplitter>
 #include <QVBoxLayout>
 #include <fmt/format.h>
-#include <toml++/toml.h>
 #include <vtkGenericOpenGLRenderWindow.h>
-#include <vtkRendererCollection.h>
 
 #include <set>
 
 #include "chart_widget.hpp"
+#include "packlab/analysis.hpp"
 #include "packlab/error.hpp"
 #include "packlab/render/chart.hpp"
 #include "vtk_canvas.hpp"
@@ -119,8 +118,7 @@ bool CompareView::compare(const QString& metric_series) {
             item.title = d->label;
             items.push_back(std::move(item));
         }
-        vtkRendererCollection* renderers = m_panels->render_window()->GetRenderers();
-        while (renderers->GetNumberOfItems() > 0) m_panels->render_window()->RemoveRenderer(renderers->GetFirstRenderer());
+        m_panels->remove_renderers();
         render::add_panel(m_panels->render_window(), items);
         m_panels->redraw();
 
@@ -136,11 +134,9 @@ bool CompareView::compare(const QString& metric_series) {
                 ++color;
                 continue;
             }
-            if (!d->result(metric)) {
-                const auto& info = m_registry.require(ComponentKind::metric, metric);
-                const toml::table none;
-                d->set_result(m_registry.make_metric(metric, info.schema.validate(none, "compare", metric))->compute(d->frame));
-            }
+            if (!d->result(metric))
+                d->set_result(m_registry.make_metric(metric, default_metric_requests(m_registry, {metric}).front().params)
+                                  ->compute(d->frame));
             const Result& r = *d->result(metric);
             if (curves.empty()) options = render::chart_options_for_series(r, series);
             for (auto& c : render::curves_for_series(r, series, d->label, color)) curves.push_back(std::move(c));

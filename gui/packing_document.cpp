@@ -58,17 +58,7 @@ const std::vector<double>& PackingDocument::values_of(const std::string& quantit
     if (col == series->columns.end() || col == series->columns.begin())
         throw UserError(fmt::format("colour by {}: the series {}/{} has no column '{}'", quantity, metric, name, column));
     const auto c = static_cast<std::size_t>(col - series->columns.begin());
-    std::map<std::int64_t, double> by_id;
-    for (const auto& row : series->rows) by_id[static_cast<std::int64_t>(row[0])] = row[c];
-    std::vector<double> v;
-    v.reserve(frame.size());
-    for (std::size_t i = 0; i < frame.size(); ++i) {
-        const auto found = by_id.find(frame.id[i]);
-        if (found == by_id.end())
-            throw UserError(fmt::format("colour by {}: no row for particle id {}", quantity, frame.id[i]));
-        v.push_back(found->second);
-    }
-    return values.emplace(quantity, std::move(v)).first->second;
+    return values.emplace(quantity, render::per_particle_column(frame, *series, c, "colour by " + quantity)).first->second;
 }
 
 void PackingDocument::set_result(Result result) {

@@ -30,9 +30,13 @@ VtkCanvas::VtkCanvas(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
     setMinimumSize(200, 200);
 }
 
-vtkRenderer* VtkCanvas::fresh_renderer() {
+void VtkCanvas::remove_renderers() {
     vtkRendererCollection* renderers = m_window->GetRenderers();
     while (renderers->GetNumberOfItems() > 0) m_window->RemoveRenderer(renderers->GetFirstRenderer());
+}
+
+vtkRenderer* VtkCanvas::fresh_renderer() {
+    remove_renderers();
     // Pipelines frame their cameras for the window's aspect ratio: give the window the widget's
     // size now (Qt tells VTK only at the next paint, after a resize or a tab switch).
     const double ratio = devicePixelRatioF();

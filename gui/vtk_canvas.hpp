@@ -16,6 +16,8 @@ class VtkCanvas : public QVTKOpenGLNativeWidget {
 public:
     explicit VtkCanvas(QWidget* parent = nullptr);
     vtkGenericOpenGLRenderWindow* render_window() const { return m_window; }
+    // Removes every renderer (pipelines that add their own, e.g. panels, call this first).
+    void remove_renderers();
     // Removes every renderer, then adds one that fills the window, and returns it.
     vtkRenderer* fresh_renderer();
     // Renders now (visible or not), then schedules a repaint.

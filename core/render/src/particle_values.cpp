@@ -1,11 +1,11 @@
 #include "packlab/render/particle_values.hpp"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <algorithm>
 #include <map>
 
+#include "packlab/analysis.hpp"
 #include "packlab/box.hpp"
 #include "packlab/coordination.hpp"
 #include "packlab/error.hpp"
@@ -48,29 +48,31 @@ std::vector<double> contact_numbers(const Frame& frame) {
 }
 
 std::vector<double> relative_cell_volumes(const Frame& frame, const Registry& registry) {
-    const auto& info = registry.require(ComponentKind::metric, "voronoi");
-    const toml::table none;
     const Result result =
-        registry.make_metric("voronoi", info.schema.validate(none, "colour by voronoi", "voronoi"))->compute(frame);
+        registry.make_metric("voronoi", default_metric_requests(registry, {"voronoi"}).front().params)->compute(frame);
     const ResultSeries* volumes = nullptr;
     for (const auto& series : result.series)
         if (series.name == "volumes") volumes = &series;
     if (!volumes || volumes->columns.size() < 2 || volumes->rows.empty())
         throw NumericalError("colour by voronoi: the voronoi metric gave no cell volumes");
-    std::map<std::int64_t, double> by_id;
     double sum = 0.0;
-    for (const auto& row : volumes->rows) {
-        by_id[static_cast<std::int64_t>(row[0])] = row[1];
-        sum += row[1];
-    }
+    for (const auto& row : volumes->rows) sum += row[1];
     const double mean = sum / static_cast<double>(volumes->rows.size());
+    std::vector<double> values = per_particle_column(frame, *volumes, 1, "colour by voronoi");
+    for (double& v : values) v /= mean;
+    return values;
+}
+
+std::vector<double> per_particle_column(const Frame& frame, const ResultSeries& series, std::size_t column,
+                                        const std::string& what) {
+    std::map<std::int64_t, double> by_id;
+    for (const auto& row : series.rows) by_id[static_cast<std::int64_t>(row.at(0))] = row.at(column);
     std::vector<double> values;
     values.reserve(frame.size());
     for (std::size_t i = 0; i < frame.size(); ++i) {
         const auto it = by_id.find(frame.id[i]);
-        if (it == by_id.end())
-            throw NumericalError(fmt::format("colour by voronoi: no cell volume for particle id {}", frame.id[i]));
-        values.push_back(it->second / mean);
+        if (it == by_id.end()) throw NumericalError(fmt::format("{}: no row for particle id {}", what, frame.id[i]));
+        values.push_back(it->second);
     }
     return values;
 }

@@ -25,6 +25,11 @@ std::vector<double> contact_numbers(const Frame& frame);
 // plugin is loaded; NumericalError when it gives no cell volumes.
 std::vector<double> relative_cell_volumes(const Frame& frame, const Registry& registry);
 
+// Column `column` of a per-particle series (first column "id", one row per particle) in frame
+// order, matched by id. NumericalError "WHAT: no row for particle id N" when a particle has none.
+std::vector<double> per_particle_column(const Frame& frame, const ResultSeries& series, std::size_t column,
+                                        const std::string& what);
+
 // The values of a quantity other than "species" (radius: r / r_S), frame order. `registry` is
 // needed for "voronoi" only (may be null otherwise).
 std::vector<double> particle_values(const Frame& frame, const std::string& quantity, const Registry* registry);
