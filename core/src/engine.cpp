@@ -138,8 +138,7 @@ void Engine::rebuild() {
     std::vector<std::int64_t> old_ids = std::move(m_list_ids);
     m_list = NeighborList{};
     try {
-        build_neighbor_list(m_state, m_box, m_config.skin, m_pairs, m_list,
-                            static_cast<std::int64_t>(m_state.size()) >= m_config.parallel_threshold);
+        build_neighbor_list(m_state, m_box, m_config.skin, m_pairs, m_list, runs_parallel());
     } catch (const std::invalid_argument& e) {
         throw UserError(fmt::format("the periodic box is too small for these particles: {}", e.what()));
     }
@@ -216,7 +215,7 @@ void Engine::step_kernel() {
     const PeriodicBox box = m_box;
     double max_disp = 0.0;
 
-#pragma omp parallel if (n >= m_config.parallel_threshold)
+#pragma omp parallel if (runs_parallel())
     {
 #pragma omp for schedule(static)
         for (std::int64_t i = 0; i < n; ++i) {
@@ -457,7 +456,7 @@ std::vector<std::string> Engine::effects() const {
                                                              : fmt::format("automatic, safety {}", m_config.safety)));
     out.push_back(fmt::format("full Verlet list, skin {} (reduced){}", m_config.skin,
                               m_config.sort_spatially ? ", particles sorted by cell at each rebuild" : ""));
-    out.push_back(static_cast<std::int64_t>(m_state.size()) >= m_config.parallel_threshold
+    out.push_back(runs_parallel()
                       ? fmt::format("OpenMP loops on every thread ({} particles >= parallel_threshold {})",
                                     m_state.size(), m_config.parallel_threshold)
                       : fmt::format("one thread ({} particles < parallel_threshold {})", m_state.size(),

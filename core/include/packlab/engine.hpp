@@ -94,6 +94,8 @@ private:
     void compute_time_step();
     void rebuild();
     bool needs_rebuild() const;
+    // Whether the loops run on every thread: at least parallel_threshold particles.
+    bool runs_parallel() const { return static_cast<std::int64_t>(m_state.size()) >= m_config.parallel_threshold; }
     void check_finite() const;
 
     EngineConfig m_config;
