@@ -480,3 +480,26 @@ TEST(Pick, FirstSphereAlongTheRay) {
     const double inside[3] = {5 * um, 5 * um, 5.1 * um};
     EXPECT_EQ(pick_particle(f, inside, up), 0);
 }
+
+// Charts: 4 % margins beyond the data (points at the axis ends were cut in half), and the legend
+// in the corner the data leaves empty (it hid the end of every VEM history).
+TEST(Charts, PaddedRangeAndLegendCorner) {
+    const auto [lo, hi] = padded_range(0.0, 10.0);
+    EXPECT_DOUBLE_EQ(lo, -0.4);
+    EXPECT_DOUBLE_EQ(hi, 10.4);
+    const auto [one_lo, one_hi] = padded_range(4.0, 4.0);  // a single value: +- max(5 % of 4, 0.5)
+    EXPECT_DOUBLE_EQ(one_lo, 3.5);
+    EXPECT_DOUBLE_EQ(one_hi, 4.5);
+    // A VEM history: flat, then rising at the end into the top right; the top left is empty.
+    std::vector<std::pair<double, double>> history;
+    for (int k = 0; k <= 16; ++k) history.emplace_back(k / 21.0, 0.02);
+    for (int k = 17; k <= 21; ++k) history.emplace_back(k / 21.0, 0.8 + 0.01 * k);
+    EXPECT_EQ(least_crowded_corner(history), LegendCorner::top_left);
+    // P(r_P > r): falls from the top left to the bottom right; the top right is empty.
+    std::vector<std::pair<double, double>> falling;
+    for (int k = 0; k <= 20; ++k) falling.emplace_back(k / 20.0, std::exp(-5.0 * k / 20.0));
+    EXPECT_EQ(least_crowded_corner(falling), LegendCorner::top_right);
+    // Every corner crowded but the bottom left.
+    EXPECT_EQ(least_crowded_corner({{0.9, 0.9}, {0.1, 0.9}, {0.9, 0.1}}), LegendCorner::bottom_left);
+    EXPECT_EQ(least_crowded_corner({}), LegendCorner::top_right);  // ties: top right first
+}

@@ -282,14 +282,12 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
         detail::style_text(a->GetLabelProperties(), font * 5 / 6);
         a->GetPen()->SetColorF(fg[0], fg[1], fg[2]);
     };
-    // VTK fits its axes to the data exactly, so points at the ends were cut in half: 4 % margins.
     const auto fit_axis = [&](int which, const Extent& e) {
         if (!(e.lo <= e.hi)) return;
-        const double span = e.hi - e.lo;
-        const double pad = span > 0.0 ? 0.04 * span : std::max(0.05 * std::abs(e.lo), 0.5);
+        const auto [lo, hi] = padded_range(e.lo, e.hi);
         vtkAxis* a = chart->GetAxis(which);
         a->SetBehavior(vtkAxis::FIXED);
-        a->SetRange(e.lo - pad, e.hi + pad);
+        a->SetRange(lo, hi);
     };
     fit_axis(vtkAxis::BOTTOM, x_extent);
     fit_axis(vtkAxis::LEFT, y_extent);
@@ -300,31 +298,44 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
     chart->SetShowLegend(o.legend);
     if (o.legend) {
         vtkChartLegend* legend = chart->GetLegend();
-        // The corner whose quarter-box (40 % of the width, 30 % of the height) holds the fewest
-        // points, top right first: a legend over the data hides it (VEM histories rise at the end).
+        // A legend over the data hides it (VEM histories rise at the end): the emptiest corner.
         const auto norm = [](double v, const Extent& e) {
-            return e.hi > e.lo ? (v - e.lo) / (e.hi - e.lo) : 0.5;
+            const auto [lo, hi] = padded_range(e.lo, e.hi);
+            return (v - lo) / (hi - lo);
         };
-        int best = 0;
-        std::size_t best_count = std::numeric_limits<std::size_t>::max();
-        const int corners[4][2] = {{vtkChartLegend::RIGHT, vtkChartLegend::TOP},
-                                   {vtkChartLegend::LEFT, vtkChartLegend::TOP},
-                                   {vtkChartLegend::RIGHT, vtkChartLegend::BOTTOM},
-                                   {vtkChartLegend::LEFT, vtkChartLegend::BOTTOM}};
-        for (int k = 0; k < 4; ++k) {
-            const bool at_right = corners[k][0] == vtkChartLegend::RIGHT, at_top = corners[k][1] == vtkChartLegend::TOP;
-            std::size_t count = 0;
-            for (const DrawnPoint& pt : drawn_points) {
-                const double u = norm(pt.x, x_extent), v = norm(pt.y, pt.right ? y2_extent : y_extent);
-                count += (at_right ? u > 0.6 : u < 0.4) && (at_top ? v > 0.7 : v < 0.3);
-            }
-            if (count < best_count) best = k, best_count = count;
-        }
-        legend->SetHorizontalAlignment(corners[best][0]);
-        legend->SetVerticalAlignment(corners[best][1]);
+        std::vector<std::pair<double, double>> uv;
+        uv.reserve(drawn_points.size());
+        for (const DrawnPoint& pt : drawn_points)
+            uv.emplace_back(norm(pt.x, x_extent), norm(pt.y, pt.right ? y2_extent : y_extent));
+        const LegendCorner corner = least_crowded_corner(uv);
+        const bool at_right = corner == LegendCorner::top_right || corner == LegendCorner::bottom_right;
+        const bool at_top = corner == LegendCorner::top_right || corner == LegendCorner::top_left;
+        legend->SetHorizontalAlignment(at_right ? vtkChartLegend::RIGHT : vtkChartLegend::LEFT);
+        legend->SetVerticalAlignment(at_top ? vtkChartLegend::TOP : vtkChartLegend::BOTTOM);
         legend->SetLabelSize(font * 5 / 6);
     }
     view->GetScene()->AddItem(chart);
+}
+
+std::pair<double, double> padded_range(double lo, double hi) {
+    const double span = hi - lo;
+    const double pad = span > 0.0 ? 0.04 * span : std::max(0.05 * std::abs(lo), 0.5);
+    return {lo - pad, hi + pad};
+}
+
+LegendCorner least_crowded_corner(const std::vector<std::pair<double, double>>& points_uv) {
+    const LegendCorner order[] = {LegendCorner::top_right, LegendCorner::top_left, LegendCorner::bottom_right,
+                                  LegendCorner::bottom_left};
+    LegendCorner best = order[0];
+    std::size_t best_count = std::numeric_limits<std::size_t>::max();
+    for (const LegendCorner c : order) {
+        const bool at_right = c == LegendCorner::top_right || c == LegendCorner::bottom_right;
+        const bool at_top = c == LegendCorner::top_right || c == LegendCorner::top_left;
+        std::size_t count = 0;
+        for (const auto& [u, v] : points_uv) count += (at_right ? u > 0.6 : u < 0.4) && (at_top ? v > 0.7 : v < 0.3);
+        if (count < best_count) best = c, best_count = count;
+    }
+    return best;
 }
 
 Result read_vem_history(const std::string& path) {

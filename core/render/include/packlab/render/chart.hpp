@@ -1,6 +1,7 @@
 // Charts from Result series: points for the data, lines for fits, several runs on one chart.
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "packlab/metric.hpp"
@@ -27,6 +28,17 @@ struct ChartOptions {
 // background, to the view's scene. UserError when no curve has a point (after log filtering), or
 // x and y differ in length. Legend entries need glDepthFunc(GL_LEQUAL) in the context (RENDERING.md).
 void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const ChartOptions& options);
+
+// The axis range add_chart gives data spanning [lo, hi] (as drawn: log10 on log axes): 4 % of the
+// span beyond each end, so points at the ends are not cut in half (VTK fits the data exactly);
+// a single value v gets v -+ max(5 % of |v|, 0.5).
+std::pair<double, double> padded_range(double lo, double hi);
+
+// Where add_chart puts the legend: the corner whose box (40 % of the width, 30 % of the height)
+// holds the fewest of the points, given in [0, 1]^2 of the plot area (u right, v up); ties go to
+// the first in the order top right, top left, bottom right, bottom left.
+enum class LegendCorner { top_right, top_left, bottom_right, bottom_left };
+LegendCorner least_crowded_corner(const std::vector<std::pair<double, double>>& points_uv);
 
 // The curves of one series of a result: its data as points (label: `label`, or the metric when
 // empty) and each ResultFit on that series as a line sampled on 200 points over the data's x range
