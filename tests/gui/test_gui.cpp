@@ -366,6 +366,27 @@ private slots:
         QCOMPARE(w->documents().size(), std::size_t(4));
     }
 
+    // A packing the user opens while a scene runs stays in view; later snapshots update the live
+    // entry in the packing list only.
+    void live_run_keeps_the_users_view() {
+        auto w = window_with(tiny_scene(m_dir, "keep", "max_cycles = 200\n", 20000));
+        auto* panel = w->scene_panel();
+        panel->set_output_dir(m_dir.filePath("keep_out"));
+        int snapshots = 0;
+        connect(panel, &gui::ScenePanel::live_document, this, [&snapshots] { ++snapshots; });
+        QVERIFY(panel->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(snapshots >= 1, 60000);
+        QVERIFY(w->open_path(QString::fromStdString(m_packing_a)));
+        const auto mine = w->current_document();
+        const int seen = snapshots;
+        QTRY_VERIFY_WITH_TIMEOUT(snapshots > seen + 1, 60000);
+        QCOMPARE(w->current_document(), mine);
+        QCOMPARE(w->documents().size(), std::size_t(2));  // the live entry was replaced, not added
+        QVERIFY(QString::fromStdString(w->documents().front()->label).startsWith("keep ("));
+        panel->cancel_run();
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 5000);
+    }
+
     // Closing the window while a scene runs stops the run (within a second) and crashes nothing.
     void closing_during_a_run_stops_it() {
         auto w = window_with(tiny_scene(m_dir, "closing", "max_cycles = 200\n", 40000));
