@@ -1,10 +1,15 @@
 // Shared by the tests that run the packlab executable: fresh folders, running it, reading files.
 #pragma once
+#include <gtest/gtest.h>
+
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <vector>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,9 +22,49 @@ inline const std::string& packlab_executable() {
     return path;
 }
 
-// An empty folder under the temporary directory, unique to this process and `suite`.
+// The per-process roots that fresh_dir made, removed when the process exits if every test passed.
+// A failed test, or PACKLAB_KEEP_TEST_DIRS=1, keeps them (their paths are printed on stderr).
+class TestDirRoots {
+public:
+    void add(const fs::path& root) {
+        for (const auto& r : roots_)
+            if (r == root) return;
+        roots_.push_back(root);
+    }
+    ~TestDirRoots() {
+        if (::getpid() != owner_) return;  // a forked child that exits normally leaves them alone
+        const char* keep = std::getenv("PACKLAB_KEEP_TEST_DIRS");
+        const bool keep_asked = keep && std::string(keep) == "1";
+        // The UnitTest singleton is never destroyed, so it can be asked during static destruction.
+        const bool failed = ::testing::UnitTest::GetInstance()->Failed();
+        for (const auto& r : roots_) {
+            if (keep_asked || failed) {
+                std::fprintf(stderr, "packlab tests: kept %s (%s)\n", r.c_str(),
+                             failed ? "a test failed" : "PACKLAB_KEEP_TEST_DIRS=1");
+                continue;
+            }
+            std::error_code ec;
+            fs::remove_all(r, ec);
+        }
+    }
+
+private:
+    std::vector<fs::path> roots_;
+    pid_t owner_ = ::getpid();
+};
+
+inline TestDirRoots& test_dir_roots() {
+    static TestDirRoots roots;
+    return roots;
+}
+
+// An empty folder under the temporary directory, unique to this process and `suite`:
+// TMPDIR/packlab_SUITE_PID/NAME. The whole TMPDIR/packlab_SUITE_PID is removed at exit unless a
+// test failed or PACKLAB_KEEP_TEST_DIRS=1 (see TestDirRoots).
 inline fs::path fresh_dir(const std::string& suite, const std::string& name) {
-    const fs::path d = fs::temp_directory_path() / ("packlab_" + suite + "_" + std::to_string(::getpid())) / name;
+    const fs::path root = fs::temp_directory_path() / ("packlab_" + suite + "_" + std::to_string(::getpid()));
+    test_dir_roots().add(root);
+    const fs::path d = root / name;
     fs::remove_all(d);
     fs::create_directories(d);
     return d;

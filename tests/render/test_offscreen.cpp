@@ -17,6 +17,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "fake_display.hpp"
 #include "offscreen.hpp"
 #include "packlab/error.hpp"
 
@@ -58,9 +59,23 @@ std::string slurp(const fs::path& p) {
 
 }  // namespace
 
-TEST(Offscreen, NoDisplayIsSet) {
-    // The whole render suite runs with `env -u DISPLAY`: nothing may depend on an X server.
-    EXPECT_EQ(std::getenv("DISPLAY"), nullptr) << "run the render tests with env -u DISPLAY";
+TEST(Offscreen, RendersWithADisplaySetAndNeverConnectsToIt) {
+    // DISPLAY points at a socket that counts X clients and hangs up on them: an X render window
+    // (what vtkRenderWindow::New() gives with Debian's VTK, RENDERING.md) would connect and abort.
+    // The OSMesa canvas must draw the right pixels and never connect.
+    packlab::testing::FakeDisplay x;
+    ASSERT_EQ(::setenv("DISPLAY", x.display().c_str(), 1), 0);
+    std::vector<unsigned char> rgb;
+    {
+        OffscreenCanvas canvas(64, 64);
+        add_red_sphere(canvas.window());
+        rgb = canvas.pixels();
+    }
+    ::unsetenv("DISPLAY");
+    EXPECT_EQ(x.connections(), 0) << "the offscreen canvas connected to the X display " << x.display();
+    ASSERT_EQ(rgb.size(), 64u * 64u * 3u);
+    EXPECT_EQ(at(rgb, 64, 32, 32), (std::array<int, 3>{255, 0, 0}));
+    EXPECT_EQ(at(rgb, 64, 0, 0), (std::array<int, 3>{255, 255, 255}));
 }
 
 TEST(Offscreen, RedSphereOnWhite) {

@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 
 #include "../common/cli_harness.hpp"
+#include "fake_display.hpp"
 #include "packlab/metric.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/render/slice_view.hpp"
@@ -291,6 +292,31 @@ TEST(RenderCli, HistoryChart) {
     const Image img = read_png(dir / "h.png");
     EXPECT_EQ(img.width, 800);
     EXPECT_EQ(img.height, 600);
+    // Both curves are drawn in the run's palette colour (chart.cpp: CN solid with markers on the
+    // left axis, the maximum overlap dashed on the right). Between the first and the last cycle,
+    // away from the legend (top left) and the axes, a column crosses two separate runs of that
+    // colour where both curves are drawn and apart: CN rises linearly over 0.5 - 4.2 while the
+    // overlap rises convexly, so the curves meet only at the ends. Dashes leave gaps, so not every
+    // column has two: 226 of the 400 here; with the overlap column removed from the CSV (one curve)
+    // only 16 do, at the outlines of the markers.
+    const auto c0 = to255(packlab::render::palette_color(0));
+    EXPECT_GT(pixels_near(img, c0, 30), 600u) << "no curves";
+    int two_curve_columns = 0, columns = 0;
+    for (int x = img.width * 25 / 100; x < img.width * 75 / 100; ++x, ++columns) {
+        int runs = 0;
+        bool inside = false;
+        for (int y = img.height * 10 / 100; y < img.height * 85 / 100; ++y) {
+            const bool on = distance(img.at(x, y), c0) <= 30;
+            runs += on && !inside;
+            inside = on;
+        }
+        two_curve_columns += runs >= 2;
+    }
+    EXPECT_GT(two_curve_columns, columns / 4) << "of " << columns << " columns: one of the two curves is missing";
+    // And the chart is mostly background, with a plausible amount drawn on it (axes, text, curves).
+    const std::size_t bg = pixels_near(img, to255(packlab::render::background_color()), 0);
+    EXPECT_GT(bg, 800u * 600u * 70 / 100);
+    EXPECT_LT(bg, 800u * 600u * 99 / 100);
 }
 
 TEST(RenderCli, PanelOfTwo) {
@@ -305,6 +331,27 @@ TEST(RenderCli, PanelOfTwo) {
     const Image img = read_png(dir / "p.png");
     EXPECT_EQ(img.width, 600);
     EXPECT_EQ(img.height, 300);
+    // Each half holds one panel of the known slab: its 3 particles of species 0 and 2 of species 1
+    // in their colours, the same pixels in both halves (the same packing, the same layout).
+    auto count_in = [&](int x0, int x1, const std::array<int, 3>& colour) {
+        std::size_t n = 0;
+        for (int y = 0; y < img.height; ++y)
+            for (int x = x0; x < x1; ++x) n += distance(img.at(x, y), colour) <= 12;
+        return n;
+    };
+    const auto c0 = to255(packlab::render::palette_color(0)), c1 = to255(packlab::render::palette_color(1));
+    const std::size_t left0 = count_in(0, 300, c0), left1 = count_in(0, 300, c1);
+    const std::size_t right0 = count_in(300, 600, c0), right1 = count_in(300, 600, c1);
+    EXPECT_GT(left0, 100u) << "species 0 missing in the first panel";
+    EXPECT_GT(left1, 100u) << "species 1 missing in the first panel";
+    EXPECT_GT(right0, 100u) << "species 0 missing in the second panel";
+    EXPECT_GT(right1, 100u) << "species 1 missing in the second panel";
+    EXPECT_EQ(left0, right0);
+    EXPECT_EQ(left1, right1);
+    // Three disks against two of the same size (one of the three is cut by the slab's face, so
+    // drawn smaller or equal): between 1 and 1.5 times as many species-0 pixels.
+    EXPECT_GT(static_cast<double>(left0), 1.0 * static_cast<double>(left1));
+    EXPECT_LE(static_cast<double>(left0), 1.5 * static_cast<double>(left1) + 1.0);
 }
 
 // One line on stderr naming the problem, exit 2, and no file at -o.
@@ -349,10 +396,36 @@ TEST(RenderCli, BadInputIsOneLineExitTwoAndNoFile) {
     expect_refusal("render panel " + packing + " " + packing + " --titles onlyone" + o, dir, out, "--titles");
 }
 
-TEST(RenderCli, NoDisplayAnywhere) {
-    // The render suite must pass with no X server: the tests' own environment has no DISPLAY
-    // (ctest removes it), and every packlab call above runs under env -u DISPLAY.
-    EXPECT_EQ(std::getenv("DISPLAY"), nullptr);
+TEST(RenderCli, EveryRenderCommandWorksWithADisplaySetAndNeverConnects) {
+    // DISPLAY points at a socket that counts X clients and hangs up on them (fake_display.hpp): an
+    // executable that opened an X connection (an X render window, Qt's xcb) would be counted and
+    // fail. Each render command must still exit 0, write its image, and never connect.
+    const fs::path dir = fresh("display_set");
+    packlab::write_packing((dir / "known.packing").string(), known_packing());
+    write_known_results(dir, 1.0);
+    std::ofstream(dir / "history.csv") << "stage,index,cn,max_overlap\nblowup,1,0.5,0.002\ncycle,1,3.0,0.01\n";
+    packlab::testing::FakeDisplay x;
+    const std::string packing = (dir / "known.packing").string();
+    for (const std::string& args :
+         {"render slice " + packing + " --width 200 --height 150 -o " + (dir / "s.png").string(),
+          "render panel " + packing + " " + packing + " --width 300 --height 150 -o " + (dir / "p.png").string(),
+          "render plot " + (dir / "results.json").string() + " --series pore_size/exclusion_probability -o " +
+              (dir / "c.png").string(),
+          "render history " + (dir / "history.csv").string() + " -o " + (dir / "h.png").string()}) {
+        SCOPED_TRACE(args);
+        const std::string cmd = "env DISPLAY=" + x.display() + " " + packlab::testing::packlab_executable() + " " + args +
+                                " > " + packlab::testing::shell_quote((dir / "stdout.txt").string()) + " 2> " +
+                                packlab::testing::shell_quote((dir / "stderr.txt").string());
+        const int status = std::system(cmd.c_str());
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << slurp(dir / "stderr.txt");
+    }
+    EXPECT_EQ(x.connections(), 0) << "packlab connected to the X display " << x.display();
+    for (const char* png : {"s.png", "p.png", "c.png", "h.png"}) {
+        SCOPED_TRACE(png);
+        ASSERT_TRUE(fs::exists(dir / png));
+        const Image img = read_png(dir / png);
+        EXPECT_GT(pixels_near(img, to255(packlab::render::palette_color(0)), 30), 50u) << "nothing drawn";
+    }
 }
 
 const char* const tiny_scene = R"([scene]
