@@ -103,3 +103,9 @@ if(TARGET voronoi AND TARGET pore_size)
   target_link_libraries(test_hard_voronoi_fits PRIVATE packlab_metrics_common packlab_voronoi_core)
   add_dependencies(test_hard_voronoi_fits voronoi pore_size)
 endif()
+
+# VEM checkpoints (issue 11): the reader on mutated buffers in-process, and resumes of mutated
+# checkpoints through the packlab command.
+packlab_add_test(test_checkpoint_fuzz cli)
+target_link_libraries(test_checkpoint_fuzz PRIVATE packlab_vem_checkpoint)
+add_dependencies(test_checkpoint_fuzz packlab vem)

@@ -27,6 +27,24 @@ Engine::Engine(EngineConfig config, State state) : m_config(std::move(config)), 
     if (!(m_config.box_edge > 0.0)) throw std::invalid_argument("box edge must be positive");
     if (!(m_config.skin > 0.0)) throw std::invalid_argument("neighbour skin must be positive");
     m_box = PeriodicBox(m_config.box_edge);
+    // Every loop below and in the step indexes all columns by particle: one short column would be
+    // read or written out of bounds (a State assembled by hand or from a damaged file).
+    const std::size_t n = m_state.size();
+    auto column = [&](const char* name, std::size_t size, std::size_t want) {
+        if (size != want)
+            throw std::invalid_argument(fmt::format("state column {} has {} values, expected {}", name, size, want));
+    };
+    const State& s = m_state;
+    for (const auto& [name, c] : {std::pair{"y", &s.y}, {"z", &s.z}, {"vx", &s.vx}, {"vy", &s.vy}, {"vz", &s.vz},
+                                  {"fx", &s.fx}, {"fy", &s.fy}, {"fz", &s.fz}, {"radius", &s.radius},
+                                  {"mass", &s.mass}, {"inv_mass", &s.inv_mass}})
+        column(name, c->size(), n);
+    column("species", s.species.size(), n);
+    column("id", s.id.size(), n);
+    // Without rotations the rotational columns must be empty (permute and resize skip them).
+    for (const auto& [name, c] : {std::pair{"wx", &s.wx}, {"wy", &s.wy}, {"wz", &s.wz}, {"tx", &s.tx},
+                                  {"ty", &s.ty}, {"tz", &s.tz}})
+        column(name, c->size(), s.has_rotation() ? n : 0);
     for (std::size_t i = 0; i < m_state.size(); ++i) {
         if (m_state.species[i] < 0 || m_state.species[i] >= m_ns)
             throw std::invalid_argument(fmt::format("particle {} has species index {}, but there are {} species",
