@@ -3,6 +3,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -271,8 +272,9 @@ TEST(Coordination, BadInputsAreErrors) {
 }
 
 // Through the real plugin loader: schema defaults and ranges, the results.json names, and the
-// same numbers as the core's packlab::coordination() (the one implementation the VEM uses).
-TEST(Coordination, PluginLoadsAndMatchesTheSharedImplementation) {
+// numbers of a brute-force count over all pairs written here (not the core's coordination(),
+// which the plugin wraps: comparing the two could not catch a bug they share).
+TEST(Coordination, PluginLoadsAndMatchesABruteForcePairCount) {
     const ComponentInfo* info = registry().find(ComponentKind::metric, "coordination");
     ASSERT_NE(info, nullptr);
     EXPECT_EQ(info->plugin_id, "packlab.coordination");
@@ -302,29 +304,60 @@ TEST(Coordination, PluginLoadsAndMatchesTheSharedImplementation) {
     EXPECT_EQ(r.scalar("cn")->unit, "1");
     EXPECT_EQ(r.scalar("mean_overlap")->unit, "d_S");
 
-    // The same computation by hand in reduced units (r_S = 1 here up to rounding of the scale).
-    State s;
-    for (std::size_t i = 0; i < f.size(); ++i)
-        s.add(f.id[i], f.species[i], f.x[i] / f.reference_radius, f.y[i] / f.reference_radius,
-              f.z[i] / f.reference_radius, f.radius[i] / f.reference_radius, 1.0);
-    const CoordinationResult c =
-        coordination(s, PeriodicBox(f.box_edge / f.reference_radius), 0, 2 * 0.05, 2.0);
+    // An independent reference: every pair of species-0 particles (O(N^2), minimum image, in the
+    // frame's own units), in contact when d < r_i + r_j + tolerance with tolerance = 0.05 d_S =
+    // 0.1 r_S; overlaps (r_i + r_j - d) / d_S of the pairs that really overlap.
+    struct Brute {
+        std::int64_t particles = 0, contacts = 0, overlapping = 0;
+        double overlap_sum = 0, max_overlap = 0;
+        std::vector<std::int64_t> z;
+    } c;
+    {
+        const double L = f.box_edge, rs = f.reference_radius, tol = 0.05 * 2.0 * rs;
+        std::vector<std::size_t> members;
+        for (std::size_t i = 0; i < f.size(); ++i)
+            if (f.species[i] == 0) members.push_back(i);
+        c.particles = static_cast<std::int64_t>(members.size());
+        c.z.assign(members.size(), 0);
+        auto image = [L](double d) { return d - L * std::round(d / L); };
+        for (std::size_t a = 0; a < members.size(); ++a)
+            for (std::size_t b = a + 1; b < members.size(); ++b) {
+                const std::size_t i = members[a], j = members[b];
+                const double dx = image(f.x[i] - f.x[j]), dy = image(f.y[i] - f.y[j]), dz = image(f.z[i] - f.z[j]);
+                const double d = std::sqrt(dx * dx + dy * dy + dz * dz), touch = f.radius[i] + f.radius[j];
+                if (d >= touch + tol) continue;
+                ++c.contacts;
+                ++c.z[a];
+                ++c.z[b];
+                if (d < touch) {
+                    ++c.overlapping;
+                    c.overlap_sum += (touch - d) / (2.0 * rs);
+                    c.max_overlap = std::max(c.max_overlap, (touch - d) / (2.0 * rs));
+                }
+            }
+    }
+    std::vector<std::int64_t> histogram;
+    for (auto z : c.z) {
+        if (static_cast<std::size_t>(z) >= histogram.size()) histogram.resize(static_cast<std::size_t>(z) + 1, 0);
+        ++histogram[static_cast<std::size_t>(z)];
+    }
     EXPECT_EQ(value(r, "particles"), c.particles);
     EXPECT_EQ(value(r, "particles"), 320);
     EXPECT_EQ(value(r, "contacts"), c.contacts);
     EXPECT_GT(c.contacts, 50);
-    EXPECT_DOUBLE_EQ(value(r, "cn"), c.mean_cn);
-    EXPECT_DOUBLE_EQ(value(r, "mean_overlap"), c.mean_overlap);
-    EXPECT_DOUBLE_EQ(value(r, "max_overlap"), c.max_overlap);
+    ASSERT_GT(c.overlapping, 0);
+    EXPECT_NEAR(value(r, "cn"), 2.0 * static_cast<double>(c.contacts) / 320.0, 1e-12);
+    EXPECT_NEAR(value(r, "mean_overlap"), c.overlap_sum / static_cast<double>(c.overlapping), 1e-12);
+    EXPECT_NEAR(value(r, "max_overlap"), c.max_overlap, 1e-12);
     EXPECT_GT(r.scalar("cn")->error, 0.0);
 
     const auto& dist = distribution(r);
     ASSERT_EQ(dist.columns, (std::vector<std::string>{"z", "count", "fraction"}));
-    ASSERT_EQ(dist.rows.size(), c.histogram.size());
+    ASSERT_EQ(dist.rows.size(), histogram.size());
     double total = 0, zsum = 0;
     std::int64_t rattlers = 0;
     for (const auto& row : dist.rows) {
-        EXPECT_EQ(row[1], c.histogram[static_cast<std::size_t>(row[0])]);
+        EXPECT_EQ(row[1], histogram[static_cast<std::size_t>(row[0])]);
         total += row[2];
         zsum += row[0] * row[1];
         if (row[0] < 4) rattlers += static_cast<std::int64_t>(row[1]);

@@ -338,11 +338,12 @@ TEST(KGamma, SyntheticSamplesRecoverK) {
 }
 
 TEST(KGamma, ReportedErrorsMatchTheSpreadOverSeeds) {
-    // 24 independent samples: the standard deviation of each estimate over seeds should equal its
-    // reported standard error (within the ~15 % sampling error of a standard deviation from 24 values;
-    // the bounds allow about 3 of those).
+    // 300 independent samples: the standard deviation of each estimate over seeds should equal its
+    // reported standard error times a known factor. The sample standard deviation of 300 values
+    // has a relative standard error of 1 / sqrt(2 * 299) = 4.1 %, so each bound below is the
+    // expected factor +- 3 of those (12 %), rounded outwards.
     const double k = 8.0;
-    const int seeds = 24;
+    const int seeds = 300;
     std::vector<double> mom, mle, fit, mom_err, mle_err, fit_err;
     for (int s = 0; s < seeds; ++s) {
         const auto nu = metrics::normalised_free_volumes(gamma_samples(k, 1.0, 5000, 100 + s));
@@ -362,13 +363,15 @@ TEST(KGamma, ReportedErrorsMatchTheSpreadOverSeeds) {
         return std::sqrt(s2 / static_cast<double>(v.size() - 1));
     };
     auto mean = [](const std::vector<double>& v) { return sum(v) / static_cast<double>(v.size()); };
-    EXPECT_NEAR(sd(mom) / mean(mom_err), 1.0, 0.45);
-    EXPECT_NEAR(sd(mle) / mean(mle_err), 1.0, 0.45);
+    // The moment and maximum-likelihood errors are the asymptotic standard deviations, exact to
+    // O(1/N) at N = 5000: factor 1.
+    EXPECT_NEAR(sd(mom) / mean(mom_err), 1.0, 0.13);
+    EXPECT_NEAR(sd(mle) / mean(mle_err), 1.0, 0.13);
     // The histogram fit's error (unweighted residuals, bins set by the sample's own 99.9th
-    // percentile) understates its spread: 1.34 - 1.40 over 300 seeds for k = 5, 8, 12. The bounds
-    // pin that factor, so a change in the fit or its error shows up here.
-    EXPECT_GT(sd(fit) / mean(fit_err), 0.9);
-    EXPECT_LT(sd(fit) / mean(fit_err), 2.1);
+    // percentile) understates its spread: 1.34 - 1.40 over 300 seeds for k = 5, 8, 12 (measured;
+    // no closed form). Bounds 1.37 +- 12 %: a change in the fit or in its error shows up here.
+    EXPECT_GT(sd(fit) / mean(fit_err), 1.20);
+    EXPECT_LT(sd(fit) / mean(fit_err), 1.55);
     // The MLE is the efficient estimator: never noisier than the moments (asymptotic variances
     // k / (k psi'(k) - 1) < 2 k (k + 1)).
     EXPECT_LT(mean(mle_err), mean(mom_err));

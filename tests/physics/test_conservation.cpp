@@ -31,9 +31,21 @@ TEST(Conservation, ElasticGasEnergyAndMomentumOver1e5Steps) {
     double momentum_scale = 0;
     for (std::size_t i = 0; i < s.size(); ++i) momentum_scale += std::fabs(e.state().vx[i]);
     const double e0 = synchronised_energy(e);
-    e.run(100000);
+    // In chunks of 1000 steps, counting the contacts present at the end of each chunk: the gas must
+    // really collide (contacts at some step), not only move (list rebuilds alone do not count).
+    std::int64_t contacts_seen = 0, chunks_with_contacts = 0;
+    for (int chunk = 0; chunk < 100; ++chunk) {
+        e.run(1000);
+        const std::int64_t k = e.diagnostics().contacts;
+        contacts_seen += k;
+        chunks_with_contacts += k > 0;
+    }
     const double e1 = synchronised_energy(e);
-    EXPECT_GT(e.diagnostics().contacts + e.rebuilds(), 0);  // the gas did collide and move
+    EXPECT_GT(contacts_seen, 0) << "no contact at any sampled step: the gas never collided";
+    // At Phi = 0.15 a collision lasts ~pi sqrt(m_eff / K) = 2.2 time units, so some pairs are in
+    // contact at almost any instant (measured: at all 100 sampled steps).
+    EXPECT_GE(chunks_with_contacts, 90) << "contacts at only " << chunks_with_contacts << " of 100 sampled steps";
+    EXPECT_GT(e.rebuilds(), 0);  // and it moved
     EXPECT_LT(std::fabs(e1 - e0) / e0, 1e-4) << "E0 " << e0 << " E1 " << e1;
     const Diagnostics d = e.diagnostics();
     for (double p : d.momentum) EXPECT_LT(std::fabs(p), 1e-12 * momentum_scale);

@@ -81,6 +81,7 @@ TEST(HardCases, FiftyPercentOverlapAndAFeatherweightNeighbourStayFinite) {
     c.species.push_back({"light", 1.0, 1e-4, 1.0, 0.0});  // same size, 1e-4 of the mass
     c.laws.assign(4, PairLaw{true, 0.0, 0.0});
     c.local_damping = 0.0;
+    c.sort_spatially = false;  // synchronised_energy needs a fixed particle order
     State s;
     s.add(1, 0, 5.0, 6.0, 6.0, 1.0, 1.0);
     s.add(2, 1, 6.0, 6.0, 6.0, 1.0, 1.0);   // 50 % of a radius overlap with particle 1
@@ -93,10 +94,16 @@ TEST(HardCases, FiftyPercentOverlapAndAFeatherweightNeighbourStayFinite) {
     const Diagnostics d = e.diagnostics();
     EXPECT_EQ(d.non_finite, 0);
     EXPECT_TRUE(std::isfinite(d.kinetic_energy));
-    // Undamped and elastic: the energy stored in the initial overlaps is conserved, not lost to
-    // or gained from an instability (within the O(dt^2) leapfrog error).
+    // Undamped and elastic: the energy stored in the initial overlaps is conserved, neither lost
+    // nor gained from an instability. E0 = sum of K_eff delta^2 / 2 over the two contacts, with
+    // K_eff = 1 * 1 / (1 + 1) = 0.5 (springs in series) and overlaps delta = 1 and 0.4: 0.29, all
+    // of it strain at rest. Leapfrog conserves a shadow energy; the synchronised energy
+    // (engine_fixture.hpp) differs from it by at most (omega dt)^2 / 4 relative, and omega dt is at
+    // most 0.2 here (the step is 0.2 of the stiffest, lightest pair's sqrt(m_eff / K)): 1 %.
     (void)m_heavy;
-    EXPECT_LT(d.kinetic_energy + d.strain_energy, 1.01 * (0.5 * 0.5 * 1.0 + 0.5 * 0.5 * 0.16));
+    const double e0 = 0.5 * 0.5 * 1.0 * 1.0 + 0.5 * 0.5 * 0.4 * 0.4;
+    const double e1 = synchronised_energy(e);
+    EXPECT_NEAR(e1, e0, 0.01 * e0) << "relative change " << (e1 - e0) / e0;
 }
 
 TEST(HardCases, FarOutsideTheBoxIsWrappedExactly) {
