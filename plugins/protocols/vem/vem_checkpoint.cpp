@@ -29,8 +29,7 @@ void put_string(std::string& out, const std::string& s) {
 template <class T>
 void put_column(std::string& out, const std::vector<T>& c) {
     put(out, static_cast<std::uint64_t>(c.size()));
-    // An empty vector's data() may be null, and append/memcpy from null is undefined even for 0 bytes.
-    if (!c.empty()) out.append(reinterpret_cast<const char*>(c.data()), c.size() * sizeof(T));
+    out.append(reinterpret_cast<const char*>(c.data()), c.size() * sizeof(T));
 }
 
 // The 18 double columns in file order, with the names the messages use.
@@ -78,6 +77,8 @@ struct Reader {
         // Compared by count, not bytes: n * sizeof(T) can wrap around for a damaged length.
         if (n > (data.size() - at) / sizeof(T)) truncated(n > SIZE_MAX / sizeof(T) ? SIZE_MAX : n * sizeof(T));
         c.resize(n);
+        // An empty vector's data() may be null, and memcpy to null is undefined even for 0 bytes
+        // (UBSan flagged every resume of a frictionless run: its rotation columns are empty).
         if (n > 0) std::memcpy(c.data(), data.data() + at, n * sizeof(T));
         at += n * sizeof(T);
     }
