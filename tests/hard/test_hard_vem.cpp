@@ -130,9 +130,12 @@ TEST(HardVem, NearJammingAtPhi060IsFiniteReportsOverlapsAndWarns) {
                                   "max_cycles = 40\nseed = 2\n"));
     ASSERT_EQ(o.result.particles.size(), 500u);
     expect_reported_overlaps_match(o);
-    // Overlaps stay bounded: no centre inside another sphere (delta < r_S, i.e. below 1/2 of d_S),
-    // which a blown-up run would break.
-    EXPECT_LT(json_value(o.run_json, "max_overlap"), 0.5);
+    // Overlaps stay within what the method tolerates (METHOD.md s.3.5: a mean of about 2 % and a
+    // maximum of 4-5 % of d_S), even next to jamming: the structure settles into contacts, it is
+    // not crushed. This run (deterministic: seed 2, bit-identical for any thread count) measures a
+    // mean of 0.92 % and a maximum of 3.3 %; a blown-up or under-relaxed run passes 5 %.
+    EXPECT_LT(json_value(o.run_json, "max_overlap"), 0.05);
+    EXPECT_LT(json_value(o.run_json, "mean_overlap"), 0.02);
     EXPECT_TRUE(has_warning(o.run_json, "near jamming")) << o.run_json;
     // Either the target (interpolated to 5.78 at 0.6, METHOD.md s.3.4) was reached or run.json says it was not.
     if (json_value(o.run_json, "cn") < 4.7 + 0.2 * 1.3 / 0.24) {
