@@ -185,7 +185,7 @@ TEST(CheckpointFuzz, MutatedBuffersLoadOrThrowUserError) {
         const int kind = k % 4;
         const bool seal = (k / 4) % 2 == 1;
         if (kind == 0) {
-            b.resize(below(good.size()));
+            b.resize(below(k % 16 == 0 ? 40 : good.size()));  // some cut inside the magic line or the header
         } else if (kind == 1) {
             const std::size_t at = below(good.size() - 8);  // not in the checksum: resealing would undo it
             b[at] = static_cast<char>(b[at] ^ (1 << below(8)));
@@ -263,6 +263,9 @@ TEST(CheckpointFuzz, AnOlderFormatIsRefusedInOneLine) {
                         "format 2)"), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos);
     EXPECT_NE(outcome("PNG\r\n").find("not a packlab VEM checkpoint"), std::string::npos);
+    // Cut inside the magic line: still ours, truncated.
+    EXPECT_EQ(outcome(""), "DIR/checkpoint.bin is corrupt: truncated (0 bytes)");
+    EXPECT_EQ(outcome(old.substr(0, 10)), "DIR/checkpoint.bin is corrupt: truncated (10 bytes)");
 }
 
 // The second line of defence: an Engine never indexes past a short column.

@@ -154,6 +154,9 @@ std::string encode_checkpoint(const VemCheckpoint& c) {
 }
 
 VemCheckpoint decode_checkpoint(std::string_view data, const std::string& path) {
+    // A file cut inside the magic line (an empty file after a full disk, say) is ours, truncated.
+    if (data.size() < magic.size() && magic.starts_with(data))
+        throw UserError(fmt::format("{} is corrupt: truncated ({} bytes)", path, data.size()));
     if (!data.starts_with(magic_prefix)) throw UserError(fmt::format("{}: not a packlab VEM checkpoint", path));
     if (!data.starts_with(magic)) {
         // The version token, quoted safely: a damaged file must not put raw bytes into the message.
