@@ -139,6 +139,8 @@ std::string crafted(const std::function<void(VemCheckpoint&)>& change) {
     return encode_checkpoint(c);
 }
 
+std::size_t stopped_run_size() { return decode_checkpoint(stopped_run().checkpoint, "checkpoint.bin").state.size(); }
+
 struct NamedCase {
     std::string name;
     std::string bytes;
@@ -154,7 +156,7 @@ std::vector<NamedCase> named_cases() {
         b[at] = static_cast<char>(b[at] ^ 0x10);
         cases.push_back({"bit flip at " + std::to_string(at), b, "checksum mismatch"});
     }
-    const std::size_t n = decode_checkpoint(good, "checkpoint.bin").state.size();
+    const std::size_t n = stopped_run_size();
     cases.push_back({"short force column", crafted([](VemCheckpoint& c) { c.state.fx.resize(3); }),
                      "column fx has 3 values, expected " + std::to_string(n)});
     cases.push_back({"rotation column without the flag", crafted([](VemCheckpoint& c) { c.state.wz.resize(3); }),
@@ -241,6 +243,12 @@ TEST(CheckpointFuzz, NamedCasesNameTheFieldInProcess) {
         EXPECT_EQ(outcome(c.bytes).find("DIR/checkpoint.bin is corrupt: " + c.expected), 0u)
             << c.name << ": " << outcome(c.bytes);
     auto refused = [](const std::function<void(VemCheckpoint&)>& change) { return outcome(crafted(change)); };
+    EXPECT_NE(refused([](VemCheckpoint& c) {
+                  c.state.enable_rotation();
+                  c.state.ty.resize(5);
+              }).find("column ty has 5 values, expected " + std::to_string(stopped_run_size()) +
+                      " (one per particle: the rotation flag is set)"),
+              std::string::npos);
     EXPECT_NE(refused([](VemCheckpoint& c) { c.state.inv_mass[2] *= 2; }).find("inv_mass[2] = "), std::string::npos);
     EXPECT_NE(refused([](VemCheckpoint& c) { c.state.mass[2] = 0; }).find("mass[2] = 0 (must be > 0)"), std::string::npos);
     EXPECT_NE(refused([](VemCheckpoint& c) { c.state.id[3] = c.state.id[4]; }).find("occurs more than once"),
