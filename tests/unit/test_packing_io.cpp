@@ -9,6 +9,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -398,9 +399,22 @@ TEST_F(PackingIo, ExplicitFormatOverridesExtension) {
 // ---------------------------------------------------------------------------------------------
 // The peer benchmark data
 
+// The peer data is ../shared/bench/peers beside the clone (CI has it). Missing, it is a failure,
+// not a silent pass, unless PACKLAB_NO_PEER_DATA=1 asks to skip (ctest then lists it as skipped).
+#define PACKLAB_REQUIRE_PEER_DATA(path)                                                                     \
+    do {                                                                                                    \
+        if (!fs::exists(path)) {                                                                            \
+            const char* no_peer_data = std::getenv("PACKLAB_NO_PEER_DATA");                                 \
+            if (no_peer_data && std::string(no_peer_data) == "1")                                           \
+                GTEST_SKIP() << (path) << " not present (skipped: PACKLAB_NO_PEER_DATA=1)";                 \
+            FAIL() << (path) << " not present: put the peer data (shared/bench/peers) beside the clone, " \
+                   << "or set PACKLAB_NO_PEER_DATA=1 to skip this test";                                  \
+        }                                                                                                   \
+    } while (0)
+
 TEST(PeerData, DenseReads) {
     const std::string p = PACKLAB_SOURCE_DIR "/../shared/bench/peers/dense.data";
-    if (!fs::exists(p)) GTEST_SKIP() << p << " not present";
+    PACKLAB_REQUIRE_PEER_DATA(p);
     const Packing b = packlab::read_packing(p);
     EXPECT_NEAR(b.box_edge, 40.9819870596022, 1e-12);
     ASSERT_EQ(b.particles.size(), 16000u);
@@ -431,7 +445,7 @@ TEST(PeerData, DenseReads) {
 
 TEST(PeerData, LooseReads) {
     const std::string p = PACKLAB_SOURCE_DIR "/../shared/bench/peers/loose.data";
-    if (!fs::exists(p)) GTEST_SKIP() << p << " not present";
+    PACKLAB_REQUIRE_PEER_DATA(p);
     const Packing b = packlab::read_packing(p);
     ASSERT_EQ(b.particles.size(), 16000u);
     std::set<double> radii;
@@ -441,7 +455,7 @@ TEST(PeerData, LooseReads) {
 
 TEST_F(PackingIo, PeerDataRoundTripsThroughEveryFormat) {
     const std::string src = PACKLAB_SOURCE_DIR "/../shared/bench/peers/dense.data";
-    if (!fs::exists(src)) GTEST_SKIP() << src << " not present";
+    PACKLAB_REQUIRE_PEER_DATA(src);
     const Packing a = packlab::read_packing(src);
     for (const std::string file : {"d.packing", "d.data", "d.xyz", "d.xyzr"}) {
         SCOPED_TRACE(file);
