@@ -10,6 +10,7 @@ add_library(packlab_core SHARED
   src/scene.cpp
   src/simulation.cpp
   src/scene_run.cpp
+  src/run_folder.cpp
   src/registry.cpp
   src/coordination.cpp
   src/version.cpp
@@ -27,6 +28,9 @@ target_compile_definitions(packlab_core PRIVATE PACKLAB_VERSION="${PROJECT_VERSI
 add_library(packlab::core ALIAS packlab_core)
 set_target_properties(packlab_core PROPERTIES EXPORT_NAME core)
 target_link_libraries(packlab_core PRIVATE ${CMAKE_DL_LIBS})
+# run.json is patched (its state) with every other key kept: a JSON parser, header-only, private.
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(packlab_core PRIVATE nlohmann_json::nlohmann_json)
 # Where the loader looks by default (see default_plugin_dir() in src/plugin_loader.cpp): the
 # build's plugin folder when this is the build tree's library, else <libdir>/packlab/plugins
 # beside the installed library.

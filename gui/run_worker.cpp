@@ -46,7 +46,7 @@ void RunWorker::run() {
             flush_log();
         };
         auto outcome = std::make_shared<SceneRunOutcome>(
-            run_scene(scene, m_registry, m_request.scene_path, m_request.overrides, m_request.out_dir, false, hooks));
+            run_scene(scene, m_registry, m_request.scene_path, m_request.overrides, m_request.out_dir, m_request.mode, hooks));
         flush_log();
         emit finished(outcome);
     } catch (const std::exception& e) {

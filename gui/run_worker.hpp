@@ -17,6 +17,7 @@ struct RunRequest {
     std::string scene_path;
     std::vector<std::string> overrides;  // "section.key=literal", as --set
     std::string out_dir;
+    FolderMode mode = FolderMode::fresh;  // replace once the user agreed to replace a previous run
 };
 
 class RunWorker : public QObject {

@@ -201,13 +201,17 @@ bool ScenePanel::start_run() {
         m_status->setText(tr("Give an output folder."));
         return false;
     }
-    std::error_code ec;
-    if (fs::exists(out, ec) && !fs::is_empty(out, ec)) {
-        // Never overwrite a folder's contents without asking.
+    // One run per folder (the same policy as `packlab run`): a folder holding another run is
+    // replaced only when the user says so, and only packlab's files go.
+    FolderMode mode = FolderMode::fresh;
+    const FolderContents found = inspect_folder(out);
+    if (found.holds_run()) {
         const auto answer = QMessageBox::question(
-            this, tr("Output folder not empty"),
-            tr("%1 already holds files; the run overwrites its packings and logs. Continue?").arg(QString::fromStdString(out)));
+            this, tr("Output folder holds a run"),
+            tr("%1 holds %2.\nReplace it? Only packlab's files are removed; your other files stay.")
+                .arg(QString::fromStdString(out), QString::fromStdString(found.describe())));
         if (answer != QMessageBox::Yes) return false;
+        mode = FolderMode::replace;
     }
     m_run_dir = out;
     m_stop = false;
@@ -218,7 +222,7 @@ bool ScenePanel::start_run() {
     m_status->setText(tr("Running into %1 ...").arg(QString::fromStdString(out)));
 
     m_thread = new QThread(this);
-    auto* worker = new RunWorker(m_registry, RunRequest{m_scene_path, overrides(), out}, &m_stop);
+    auto* worker = new RunWorker(m_registry, RunRequest{m_scene_path, overrides(), out, mode}, &m_stop);
     worker->moveToThread(m_thread);
     connect(m_thread, &QThread::started, worker, &RunWorker::run);
     connect(worker, &RunWorker::log_text, this, [this](const QString& text) {

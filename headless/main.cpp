@@ -23,6 +23,7 @@
 #include "packlab/plugin_loader.hpp"
 #include "packlab/protocol.hpp"
 #include "packlab/registry.hpp"
+#include "packlab/run_folder.hpp"
 #include "packlab/scene.hpp"
 #include "packlab/scene_run.hpp"
 #include "packlab/simulation.hpp"
@@ -106,9 +107,19 @@ std::string read_whole_file(const std::string& path) {
     return s.str();
 }
 
+// OpenMP threads: 0 (the default: the scene's, else every core), or 1 up to 4 x the cores. More
+// overflows libgomp's thread stacks (a crash, not a speed-up); negative counts mean nothing.
+void check_thread_count(int n, const std::string& where) {
+    const int bound = 4 * std::max(omp_get_num_procs(), 1);
+    if (n < 0 || n > bound)
+        throw packlab::UserError(fmt::format("{} = {}: allowed 1 to {} (4 x the {} cores), or 0 for the default", where,
+                                             n, bound, omp_get_num_procs()));
+}
+
 struct RunArgs {
     std::string scene_path, out_dir, resume_dir;
     bool no_report = false;  // skip slice.png, the charts and index.html (sweeps, benchmarks)
+    bool force = false;      // replace a previous run in the output folder
     std::vector<std::string> sets;
     int threads = 0;
 };
@@ -199,10 +210,18 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
         if (a.out_dir.empty()) throw packlab::UserError("run: -o,--output is required: the folder to write into");
     }
 
+    if (resuming && a.force)
+        throw packlab::UserError("--resume and --force exclude each other: --resume continues the run in the folder, "
+                                 "--force replaces it");
     packlab::Registry registry;
     packlab::discover_plugins(plugin_files, registry);
     const packlab::Scene scene = packlab::load_scene(a.scene_path, a.sets, &registry);
-    const int n_threads = a.threads > 0 ? a.threads : scene.threads;
+    const int n_threads = a.threads != 0 ? a.threads : scene.threads;
+    check_thread_count(n_threads, a.threads != 0 ? "--threads" : fmt::format("{}: [scene] threads", a.scene_path));
+    // The folder is opened (and locked, for the run and its report) only once the scene is valid.
+    const packlab::RunFolder folder(a.out_dir, resuming  ? packlab::FolderMode::resume
+                                               : a.force ? packlab::FolderMode::replace
+                                                         : packlab::FolderMode::fresh);
     if (n_threads > 0) omp_set_num_threads(n_threads);
     std::cout << fmt::format("threads: {}\n", omp_get_max_threads());
     packlab::SceneRunHooks hooks;
@@ -210,16 +229,22 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
     hooks.terminal = isatty(STDERR_FILENO) != 0;
     hooks.progress = make_progress();
     packlab::SceneRunOutcome outcome;
-    if (scene.protocol_name.empty()) {
+    if (scene.protocol_name.empty() && !resuming) {
         // The plain job is short and cannot be resumed: Ctrl-C ends it the default way.
-        outcome = packlab::run_scene(scene, registry, a.scene_path, a.sets, a.out_dir, resuming, hooks);
+        outcome = packlab::run_scene(scene, registry, a.scene_path, a.sets, folder, resuming, hooks);
     } else {
         g_stop_requested.store(false);
         hooks.stop_requested = &g_stop_requested;
         StopSignals signals;
-        outcome = packlab::run_scene(scene, registry, a.scene_path, a.sets, a.out_dir, resuming, hooks);
+        outcome = packlab::run_scene(scene, registry, a.scene_path, a.sets, folder, resuming, hooks);
     }
     std::cout.flush();
+    if (outcome.already_finished) {
+        std::cout << fmt::format("{}: this run is finished (run.json: \"state\": \"finished\"); nothing to resume. Its "
+                                 "outputs are in the folder; `packlab run SCENE -o {} --force` would replace them\n",
+                                 a.out_dir, a.out_dir);
+        return 0;
+    }
     if (outcome.interrupted) {
         std::cerr << fmt::format("packlab: stopped before the end; continue with: packlab run --resume {}\n", a.out_dir);
         return 128 + SIGINT;
@@ -235,7 +260,7 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
 // ---- analyze -----------------------------------------------------------------------------------------
 
 int analyze_command(const std::string& packing_path, const std::vector<std::string>& metrics, double box,
-                    const std::string& out_dir, const std::vector<std::string>& plugin_files) {
+                    const std::string& out_dir, bool force, const std::vector<std::string>& plugin_files) {
     packlab::Registry registry;
     packlab::discover_plugins(plugin_files, registry);
     const auto requests = packlab::default_metric_requests(registry, metrics);
@@ -243,9 +268,8 @@ int analyze_command(const std::string& packing_path, const std::vector<std::stri
     const packlab::Packing packing = packlab::read_packing(packing_path, box);
     // Everything is computed before the output folder is touched.
     const auto results = packlab::run_metrics(registry, packing, requests);
-    std::error_code ec;
-    fs::create_directories(out_dir, ec);
-    if (ec) throw packlab::UserError(fmt::format("{}: cannot create the output folder: {}", out_dir, ec.message()));
+    packlab::prepare_results_folder(out_dir, force);
+    const packlab::FolderLock lock(out_dir);
     const std::string provenance = fmt::format("{{\"packlab_version\": {}, \"packing\": {}, \"particles\": {}}}",
                                                packlab::json_string(packlab::version()),
                                                packlab::json_string(packing_path), packing.particles.size());
@@ -337,9 +361,11 @@ int main(int argc, char** argv) {
     run->add_option("scene", run_args.scene_path, "scene file (TOML); optional with --resume");
     run->add_option("-o,--output", run_args.out_dir, "output folder (created if missing)");
     run->add_option("--set", run_args.sets, "override a scene value: KEY=VALUE in TOML syntax, e.g. relax.steps=500 (repeatable)");
-    run->add_option("--threads", run_args.threads, "OpenMP threads (0 = the scene's, else all cores)");
+    run->add_option("--threads", run_args.threads, "OpenMP threads, 1 to 4 x the cores (0 = the scene's, else all cores)");
     run->add_option("--resume", run_args.resume_dir,
                     "continue the protocol run checkpointed in DIR (its scene and overrides are read from DIR)");
+    run->add_flag("--force", run_args.force,
+                  "replace the run already in the output folder (removes only the files packlab writes)");
     run->add_flag("--no-report", run_args.no_report,
                   "write the data only: no slice.png, charts or index.html (for sweeps and benchmarks; "
                   "`packlab render` draws them later)");
@@ -350,12 +376,15 @@ int main(int argc, char** argv) {
     std::string analyze_packing, analyze_out;
     std::vector<std::string> analyze_metrics;
     double analyze_box = 0.0;
+    bool analyze_force = false;
     CLI::App* analyze = app.add_subcommand("analyze", "compute DOH metrics of a packing file into a folder");
     analyze->fallthrough();
     analyze->add_option("packing", analyze_packing, "packing file (native, LAMMPS data, extended XYZ, x y z r)")->required();
     analyze->add_option("--metric", analyze_metrics, "a metric to compute (repeatable; default: every loaded metric)");
     analyze->add_option("--box", analyze_box, "box edge, in the file's length unit, for plain x y z r files");
     analyze->add_option("-o,--output", analyze_out, "output folder (created if missing)")->required();
+    analyze->add_flag("--force", analyze_force,
+                      "replace the results already in the output folder (results.json and its series files only)");
 
     std::string describe_kind, describe_name;
     CLI::App* describe = app.add_subcommand(
@@ -378,7 +407,7 @@ int main(int argc, char** argv) {
     try {
         if (*run) return run_command(run_args, plugin_files);
         if (*list) return list_command(plugin_files);
-        if (*analyze) return analyze_command(analyze_packing, analyze_metrics, analyze_box, analyze_out, plugin_files);
+        if (*analyze) return analyze_command(analyze_packing, analyze_metrics, analyze_box, analyze_out, analyze_force, plugin_files);
         if (*describe) return describe_command(describe_kind, describe_name, plugin_files);
 #ifdef PACKLAB_HAVE_RENDER
         if (*render) return packlab::headless::render_command(*render, render_args);
@@ -389,6 +418,9 @@ int main(int argc, char** argv) {
     } catch (const packlab::NumericalError& e) {
         std::cerr << "packlab: numerical error: " << e.what() << "\n";
         return packlab::exit_numerical_error;
+    } catch (const packlab::IoError& e) {
+        std::cerr << "packlab: I/O error: " << e.what() << "\n";
+        return packlab::exit_io_error;
     } catch (const std::exception& e) {
         std::cerr << "packlab: internal error: " << e.what() << "\n";
         return 1;

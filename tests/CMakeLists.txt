@@ -62,6 +62,8 @@ packlab_add_test(test_vem_cli vem)
 add_dependencies(test_vem_cli packlab vem)
 packlab_add_test(test_analyze_cli cli)
 add_dependencies(test_analyze_cli packlab pore_size density_fluctuation voronoi coordination)
+packlab_add_test(test_run_folder cli)
+add_dependencies(test_run_folder packlab vem pore_size density_fluctuation voronoi coordination)
 
 # Headless rendering (label render): the OSMesa backend of headless/ and the `packlab render` CLI.
 # These tests run with DISPLAY removed from their environment: nothing may need an X server.

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -28,6 +29,7 @@
 #if defined(_WIN32)
 #include <process.h>
 #else
+#include <fcntl.h>
 #include <unistd.h>
 #endif
 
@@ -1067,6 +1069,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     const fs::path target(path);
     std::error_code ec;
     const fs::path dir = target.parent_path();
+    // A missing folder or a folder in the file's place is the caller's path: bad input.
     if (!dir.empty() && !fs::is_directory(dir, ec)) {
         throw UserError(fmt::format("{}: cannot write: directory '{}' does not exist", path,
                                     dir.string()));
@@ -1074,27 +1077,28 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     if (fs::is_directory(target, ec)) {
         throw UserError(fmt::format("{}: cannot write: it is a directory", path));
     }
+    // Everything after this is the system's (disk full, permissions, quota): an IoError with
+    // the system's reason. POSIX calls, because a stream's failure does not keep errno.
     const std::string tmp = fmt::format("{}.tmp.{}", path, process_id());
-    auto fail = [&](const std::string& what) {
+    auto fail = [&](const std::string& what, int err) {
         std::error_code ignored;
         fs::remove(tmp, ignored);
-        throw UserError(fmt::format("{}: cannot write: {}", path, what));
+        throw IoError(fmt::format("{}: cannot write: {}: {}", path, what, std::strerror(err)));
     };
-    {
-        errno = 0;
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) {
-            fail(fmt::format("cannot create the temporary file {} ({})", tmp,
-                             std::generic_category().message(errno)));
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) fail(fmt::format("cannot create the temporary file {}", tmp), errno);
+    for (std::size_t done = 0; done < text.size();) {
+        const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            const int err = n < 0 ? errno : EIO;
+            ::close(fd);
+            fail(fmt::format("write error on the temporary file {}", tmp), err);
         }
-        out.write(text.data(), static_cast<std::streamsize>(text.size()));
-        out.flush();
-        if (!out) fail(fmt::format("write error on the temporary file {}", tmp));
-        out.close();
-        if (!out) fail(fmt::format("write error on the temporary file {}", tmp));
+        done += static_cast<std::size_t>(n);
     }
-    fs::rename(tmp, target, ec);
-    if (ec) fail(fmt::format("cannot rename {} into place ({})", tmp, ec.message()));
+    if (::close(fd) != 0) fail(fmt::format("write error on the temporary file {}", tmp), errno);
+    if (::rename(tmp.c_str(), path.c_str()) != 0) fail(fmt::format("cannot rename {} into place", tmp), errno);
 }
 
 std::string packing_extension(PackingFormat format) {

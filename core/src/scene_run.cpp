@@ -10,6 +10,7 @@
 #include "packlab/analysis.hpp"
 #include "packlab/error.hpp"
 #include "packlab/result_io.hpp"
+#include "packlab/packing.hpp"
 
 namespace fs = std::filesystem;
 
@@ -28,34 +29,43 @@ std::string read_whole_file(const std::string& path) {
 // Thrown from the plain job's progress callback when a stop is requested; never leaves run_scene.
 struct PlainJobStopped {};
 
-SceneRunOutcome run_protocol(const Scene& scene, const Registry& registry, const std::string& scene_path,
-                             const std::vector<std::string>& overrides, const std::string& out_dir, bool resume,
-                             const SceneRunHooks& hooks) {
+// The normalised scene without its first line, "# normalised scene: PATH".
+std::string scene_definition(const std::string& normalised) {
+    static const std::string comment = "# normalised scene: ";
+    if (normalised.rfind(comment, 0) != 0) return normalised;
+    const auto nl = normalised.find('\n');
+    return nl == std::string::npos ? std::string() : normalised.substr(nl + 1);
+}
+
+// A fresh run's own traces (the scene records, run.json, the lock) when the protocol refused its
+// parameters: removed again, with the folder if the run made it, when the folder holds nothing else.
+bool discard_refused_run(const RunFolder& folder, bool created_dir) {
+    const std::vector<std::string> ours = {resume_scene_file, resume_overrides_file, run_json_file, lock_file};
+    std::error_code ec;
+    for (fs::directory_iterator it(folder.dir(), ec), end; !ec && it != end; it.increment(ec))
+        if (std::find(ours.begin(), ours.end(), it->path().filename().string()) == ours.end()) return false;
+    if (ec) return false;
+    for (const auto& name : ours) fs::remove(fs::path(folder.dir()) / name, ec);
+    if (created_dir) fs::remove(folder.dir(), ec);
+    return true;
+}
+
+// Runs the protocol; returns false when it stopped on request.
+bool run_protocol(const Scene& scene, const Registry& registry, const std::string& scene_path,
+                  const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
+                  const SceneRunHooks& hooks, Packing& result) {
+    const std::string& out_dir = folder.dir();
     std::unique_ptr<Protocol> protocol = registry.make_protocol(scene.protocol_name);
-    // A fresh run records what it ran, so that `--resume DIR` alone can continue it. Written only
-    // now that the scene is valid; removed again if the protocol refuses its parameters and the
-    // folder holds nothing else.
-    const std::vector<fs::path> ours = {fs::path(out_dir) / resume_scene_file, fs::path(out_dir) / resume_overrides_file};
-    std::vector<fs::path> created;  // of ours, those that did not exist before
-    bool created_dir = false;
     if (!resume) {
+        // A fresh run records what it ran, so that `--resume DIR` alone can continue it.
         for (const auto& s : overrides)
             if (s.find('\n') != std::string::npos)
                 throw UserError(fmt::format("--set '{}': a value with a line break cannot be recorded for --resume; put "
                                             "it in the scene file", s));
-        const std::string scene_bytes = read_whole_file(scene_path);
         std::string overrides_text;
         for (const auto& s : overrides) overrides_text += s + "\n";
-        std::error_code ec;
-        if (!fs::exists(out_dir, ec)) {
-            if (!fs::create_directories(out_dir, ec) || ec)
-                throw UserError(fmt::format("{}: cannot create the output folder: {}", out_dir, ec.message()));
-            created_dir = true;
-        }
-        for (const auto& p : ours)
-            if (!fs::exists(p, ec)) created.push_back(p);
-        write_file_atomically(ours[0].string(), scene_bytes);
-        write_file_atomically(ours[1].string(), overrides_text);
+        write_file_atomically((fs::path(out_dir) / resume_scene_file).string(), read_whole_file(scene_path));
+        write_file_atomically((fs::path(out_dir) / resume_overrides_file).string(), overrides_text);
     }
     ProtocolContext ctx;
     ctx.scene = &scene;
@@ -68,60 +78,130 @@ SceneRunOutcome run_protocol(const Scene& scene, const Registry& registry, const
     ctx.stop_requested = hooks.stop_requested;
     ctx.on_stage = hooks.on_stage;
     ctx.on_snapshot = hooks.on_snapshot;
-    try {
-        protocol->run(ctx);
-    } catch (const UserError&) {
-        // Bad parameters are refused before the protocol writes anything: leave no trace either.
-        std::error_code ec;
-        std::size_t others = 0;
-        for (fs::directory_iterator it(out_dir, ec), end; !ec && it != end; it.increment(ec))
-            if (std::find(ours.begin(), ours.end(), it->path()) == ours.end()) ++others;
-        if (!resume && !ec && others == 0) {
-            for (const auto& p : created) fs::remove(p, ec);
-            if (created_dir) fs::remove(out_dir, ec);
-        }
-        throw;
-    }
-    SceneRunOutcome outcome;
-    outcome.interrupted = ctx.interrupted || (hooks.stop_requested && hooks.stop_requested->load());
-    if (!outcome.interrupted) outcome.packing = std::move(ctx.result);
-    return outcome;
+    protocol->run(ctx);
+    if (ctx.interrupted) return false;
+    result = std::move(ctx.result);
+    return true;
+}
+
+// Resuming a run whose protocol finished: the packing it wrote, after checking that the scene
+// is the one the run recorded.
+Packing finished_protocol_packing(const Scene& scene, const std::string& out_dir) {
+    const fs::path recorded = fs::path(out_dir) / "scene.normalised.toml";
+    std::error_code ec;
+    if (!fs::is_regular_file(recorded, ec))
+        throw UserError(fmt::format("--resume {}: the run's protocol finished but {} is missing, so the run cannot be "
+                                    "checked; start a new run", out_dir, recorded.string()));
+    if (scene_definition(read_whole_file(recorded.string())) != scene_definition(scene.normalised))
+        throw UserError(fmt::format("--resume {}: the run was made with another scene (the scene or --set values "
+                                    "differ from {})", out_dir, recorded.string()));
+    if (scene.output_formats.empty())
+        throw UserError(fmt::format("--resume {}: the scene writes no packing file to compute the metrics on", out_dir));
+    const fs::path packing = fs::path(out_dir) /
+                             (scene.output_name + packing_extension(packing_format_from_name(scene.output_formats[0])));
+    return read_packing(packing.string());
 }
 
 }  // namespace
 
+std::string run_identity(const Scene& scene, const Registry* registry) {
+    std::string text = scene_definition(scene.normalised);
+    if (!registry) return text;
+    auto component = [&](ComponentKind kind, const std::string& name) {
+        if (const ComponentInfo* c = registry->find(kind, name))
+            text += fmt::format("# {} {}: plugin {} {}\n", to_string(kind), name, c->plugin_id, c->plugin_version);
+    };
+    if (!scene.protocol_name.empty()) component(ComponentKind::protocol, scene.protocol_name);
+    for (const auto& m : scene.metrics) component(ComponentKind::metric, m.name);
+    return text;
+}
+
 SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
-                          const std::vector<std::string>& overrides, const std::string& out_dir, bool resume,
+                          const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
                           const SceneRunHooks& hooks) {
     if (!hooks.log) throw std::logic_error("run_scene: no log stream");
+    const std::string& out_dir = folder.dir();
     SceneRunOutcome outcome;
-    if (scene.protocol_name.empty()) {
-        if (resume)
-            throw UserError(fmt::format("--resume: scene {} runs no [protocol]; only protocol runs can be resumed",
-                                        scene_path));
-        ProgressFn progress = hooks.progress;
-        if (hooks.stop_requested)
-            progress = [&hooks](const std::string& stage, std::int64_t step, std::int64_t of, const Diagnostics& d,
-                                double wall) {
-                if (hooks.progress) hooks.progress(stage, step, of, d, wall);
-                if (hooks.stop_requested->load()) throw PlainJobStopped{};
-            };
-        try {
-            outcome.packing = run_plain_job(scene, out_dir, progress, *hooks.log);
-        } catch (const PlainJobStopped&) {
-            *hooks.log << "stopped on request: the plain job's packing was not written\n";
-            outcome.interrupted = true;
-            return outcome;
-        }
-    } else {
-        outcome = run_protocol(scene, registry, scene_path, overrides, out_dir, resume, hooks);
-        if (outcome.interrupted) return outcome;
+    const FolderContents& found = folder.found();
+    if (resume && found.state == "finished") {
+        outcome.already_finished = true;
+        return outcome;
     }
-    if (!scene.metrics.empty()) {
-        outcome.results = run_metrics(registry, outcome.packing, scene.metrics);
-        write_results(out_dir, outcome.results);
+    const bool protocol_done = resume && found.stage == "metrics";
+    if (resume && scene.protocol_name.empty() && !protocol_done)
+        throw UserError(fmt::format("--resume: scene {} runs no [protocol]; only protocol runs can be resumed",
+                                    scene_path));
+    auto stopped = [&](const char* stage) {
+        folder.set_state("stopped", stage);
+        outcome.interrupted = true;
+        return outcome;
+    };
+    std::string stage = "protocol";
+    bool discarded = false;  // a refused fresh run removed its traces: record no state either
+    try {
+        if (protocol_done) {
+            *hooks.log << "the run's protocol finished before it stopped: computing its metrics\n";
+            outcome.packing = finished_protocol_packing(scene, out_dir);
+        } else if (scene.protocol_name.empty()) {
+            folder.set_state("running", stage);
+            ProgressFn progress = hooks.progress;
+            if (hooks.stop_requested)
+                progress = [&hooks](const std::string& what, std::int64_t step, std::int64_t of, const Diagnostics& d,
+                                    double wall) {
+                    if (hooks.progress) hooks.progress(what, step, of, d, wall);
+                    if (hooks.stop_requested->load()) throw PlainJobStopped{};
+                };
+            try {
+                outcome.packing = run_plain_job(scene, out_dir, progress, *hooks.log);
+            } catch (const PlainJobStopped&) {
+                *hooks.log << "stopped on request: the plain job's packing was not written\n";
+                return stopped("protocol");
+            }
+        } else {
+            folder.set_state("running", stage);
+            try {
+                if (!run_protocol(scene, registry, scene_path, overrides, folder, resume, hooks, outcome.packing))
+                    return stopped("protocol");
+            } catch (const UserError&) {
+                // Bad parameters are refused before the protocol writes anything: leave no trace either.
+                if (!resume) discarded = discard_refused_run(folder, folder.created());
+                throw;
+            }
+        }
+        stage = "metrics";
+        folder.set_state("running", stage);
+        hooks.log->flush();  // the protocol's last lines reach a log file before the metrics' long wait
+        // The metrics one at a time, with a stop point between them: a stop keeps the packing, and
+        // --resume computes them all again from it.
+        for (const auto& request : scene.metrics) {
+            if (hooks.stop_requested && hooks.stop_requested->load()) {
+                *hooks.log << "stopped on request before the metrics were done; the packing is complete\n";
+                return stopped("metrics");
+            }
+            auto one = run_metrics(registry, outcome.packing, {request});
+            for (auto& r : one) outcome.results.push_back(std::move(r));
+        }
+        if (!scene.metrics.empty()) write_results(out_dir, outcome.results);
+        folder.set_state("finished");
+    } catch (const std::exception& e) {
+        std::error_code ec;
+        if (!discarded && fs::is_directory(out_dir, ec)) {
+            try {
+                folder.set_state("failed", stage, e.what());
+            } catch (const std::exception&) {
+                // The folder cannot record it (disk full, removed): the error that caused it is the news.
+            }
+        }
+        throw;
     }
     return outcome;
+}
+
+SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
+                          const std::vector<std::string>& overrides, const std::string& out_dir, FolderMode mode,
+                          const SceneRunHooks& hooks) {
+    const RunFolder folder(out_dir, mode);
+    return run_scene(scene, registry, scene_path, overrides, folder, mode == FolderMode::resume, hooks);
 }
 
 }  // namespace packlab

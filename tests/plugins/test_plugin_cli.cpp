@@ -199,6 +199,13 @@ TEST_F(PluginCli, ResumeReadsTheSceneAndOverridesFromTheFolder) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     fs::remove(file("scene.toml"));  // the copy in out/ is what resumes
     fs::remove(file("out") / "noop-ran.txt");
+    // A finished run is not run again: --resume says so and does nothing.
+    r = run({"run", "--resume", file("out").string(), "--plugin", plugin("good/good")});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(contains(r.out, "this run is finished")) << r.out;
+    EXPECT_FALSE(fs::exists(file("out") / "noop-ran.txt"));
+    // As packlab records a run stopped in its protocol (run.json's state), so that it resumes.
+    write_file(file("out") / "run.json", "{\"state\": \"stopped\", \"stage\": \"protocol\"}\n");
     r = run({"run", "--resume", file("out").string(), "--plugin", plugin("good/good")});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string marker = slurp(file("out") / "noop-ran.txt");

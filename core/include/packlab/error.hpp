@@ -19,7 +19,16 @@ public:
     explicit NumericalError(const std::string& message) : std::runtime_error(message) {}
 };
 
+// A failure of the system, not of the input: a disk full, a folder that cannot be written, a
+// file removed under us. The message names the file and gives the system's reason (strerror).
+// Front ends print it and exit 4.
+class IoError : public std::runtime_error {
+public:
+    explicit IoError(const std::string& message) : std::runtime_error(message) {}
+};
+
 constexpr int exit_user_error = 2;
 constexpr int exit_numerical_error = 3;
+constexpr int exit_io_error = 4;
 
 }  // namespace packlab

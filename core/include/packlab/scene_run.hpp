@@ -10,6 +10,7 @@
 #include "packlab/packing.hpp"
 #include "packlab/protocol.hpp"
 #include "packlab/registry.hpp"
+#include "packlab/run_folder.hpp"
 #include "packlab/scene.hpp"
 #include "packlab/simulation.hpp"
 
@@ -30,18 +31,33 @@ struct SceneRunHooks {
 };
 
 struct SceneRunOutcome {
-    bool interrupted = false;     // stopped on request: no final packing, no metrics
-    Packing packing;              // the final packing (SI)
-    std::vector<Result> results;  // the scene's [[metric]]s on it, also written to out_dir/results.json
+    bool interrupted = false;       // stopped on request: no final packing, or no metrics yet
+    bool already_finished = false;  // --resume of a finished run: nothing was done
+    Packing packing;                // the final packing (SI)
+    std::vector<Result> results;    // the scene's [[metric]]s on it, also written to out_dir/results.json
 };
 
-// Runs `scene` (as loaded from `scene_path` with `overrides`) into `out_dir`: its [protocol], or
-// the plain job; then the scene's [[metric]]s into results.json and CSVs. A fresh protocol run
-// first records scene.toml and overrides.txt (for --resume) and removes them again, with the folder
-// if it made it, when the protocol refuses its parameters and has written nothing else. `resume`
-// continues the protocol run checkpointed in out_dir. Throws UserError / NumericalError.
+// What defines a run, for the resume checks: the normalised scene without its provenance comment
+// (the scene's path differs between a run and its resume, and a moved folder is the same run)
+// and the id and version of the plugin of each component the scene uses.
+std::string run_identity(const Scene& scene, const Registry* registry);
+
+// Runs `scene` (as loaded from `scene_path` with `overrides`) into the opened run folder: its
+// [protocol], or the plain job; then the scene's [[metric]]s into results.json and CSVs, checking
+// for a stop between metrics. The folder's run.json records the state as it goes: running,
+// stopped (with the stage: protocol or metrics), finished, failed (with the error). A fresh
+// protocol run first records scene.toml and overrides.txt (for --resume) and removes them again,
+// with the folder's other traces, when the protocol refuses its parameters. Resuming a folder
+// whose protocol finished (stopped during the metrics) computes only the metrics, from the
+// packing the run wrote; resuming a finished run does nothing (outcome.already_finished).
+// Throws UserError / NumericalError / IoError.
 SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
-                          const std::vector<std::string>& overrides, const std::string& out_dir, bool resume,
+                          const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
+                          const SceneRunHooks& hooks);
+
+// As above, opening (and locking) `out_dir` in `mode` for the run's duration.
+SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
+                          const std::vector<std::string>& overrides, const std::string& out_dir, FolderMode mode,
                           const SceneRunHooks& hooks);
 
 }  // namespace packlab

@@ -17,6 +17,7 @@
 #include "packlab/json.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/placement.hpp"
+#include "packlab/scene_run.hpp"
 #include "packlab/simulation.hpp"
 #include "packlab/plugin.hpp"
 #include "packlab/units.hpp"
@@ -192,11 +193,14 @@ void Vem::run(ProtocolContext& ctx) {
     const std::string checkpoint_path = (fs::path(ctx.out_dir) / "checkpoint.bin").string();
     std::optional<Engine> engine;
     VemCheckpoint progress;
-    progress.scene = scene.normalised;
+    // What defines the run, without paths: a resume from DIR/scene.toml, from another working
+    // directory or after the folder moved is the same run.
+    const std::string identity = run_identity(scene, ctx.registry);
+    progress.scene = identity;
     progress.history_csv = history_header;
     if (!ctx.resume_dir.empty()) {
         progress = load_checkpoint(checkpoint_path);
-        if (progress.scene != scene.normalised)
+        if (progress.scene != identity)
             throw UserError(fmt::format("{}: the checkpoint belongs to another scene (the scene or --set values "
                                         "changed since it was written)", checkpoint_path));
         engine.emplace(config, progress.state);
