@@ -316,6 +316,14 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
 }
 
 int render_command(CLI::App& render, const RenderArgs& args) {
+    // The user's sizes, before anything is read or drawn. Below this many pixels a side VTK fails
+    // inside the render (a 1x1 texture has no scalars) and prints its own error, and no chart or
+    // slice is legible anyway; the largest size is the canvas's own limit.
+    constexpr int min_image_edge = 16;
+    for (const auto& [option, value] : {std::pair{"--width", args.width}, std::pair{"--height", args.height}})
+        if (value != RenderArgs::unset && (value < min_image_edge || value > max_image_edge))
+            throw UserError(fmt::format("{} {}: an image edge must be {} to {} pixels", option, value, min_image_edge,
+                                        max_image_edge));
     if (render.got_subcommand("slice")) return render_slice(args);
     if (render.got_subcommand("panel")) return render_panel(args);
     if (render.got_subcommand("plot")) return render_plot(args);

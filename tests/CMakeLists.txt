@@ -111,3 +111,6 @@ endif()
 packlab_add_test(test_checkpoint_fuzz cli)
 target_link_libraries(test_checkpoint_fuzz PRIVATE packlab_vem_checkpoint)
 add_dependencies(test_checkpoint_fuzz packlab vem)
+# Bad input that used to crash, hang or lie (issue 11): the real binary with the real plugins.
+packlab_add_test(test_bad_input cli)
+add_dependencies(test_bad_input packlab vem coordination density_fluctuation)

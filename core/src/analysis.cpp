@@ -9,17 +9,25 @@
 namespace packlab {
 
 std::vector<Result> run_metrics(const Registry& registry, const Packing& packing,
-                                const std::vector<Scene::MetricRequest>& requests) {
-    const Frame frame = frame_from_packing(packing);
+                                const std::vector<Scene::MetricRequest>& requests, const std::string& source) {
+    // "FILE: " before every message, when the packing came from a file: the metrics see only
+    // the particles, so they cannot name it themselves.
+    const std::string prefix = source.empty() ? std::string() : source + ": ";
+    Frame frame;
+    try {
+        frame = frame_from_packing(packing);
+    } catch (const UserError& e) {
+        throw UserError(prefix + e.what());
+    }
     std::vector<Result> results;
     for (const auto& r : requests) {
         auto metric = registry.make_metric(r.name, r.params);
         try {
             results.push_back(metric->compute(frame));
         } catch (const UserError& e) {
-            throw UserError(fmt::format("metric {}: {}", r.name, e.what()));
+            throw UserError(fmt::format("{}metric {}: {}", prefix, r.name, e.what()));
         } catch (const NumericalError& e) {
-            throw NumericalError(fmt::format("metric {}: {}", r.name, e.what()));
+            throw NumericalError(fmt::format("{}metric {}: {}", prefix, r.name, e.what()));
         }
         if (results.back().metric.empty()) results.back().metric = r.name;
     }

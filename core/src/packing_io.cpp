@@ -100,12 +100,8 @@ bool iequals(std::string_view a, std::string_view b) {
     return true;
 }
 
-// Shorten a field or line for quoting in an error message.
-std::string quote(std::string_view s) {
-    constexpr std::size_t max_len = 60;
-    if (s.size() > max_len) return fmt::format("'{}...'", s.substr(0, max_len));
-    return fmt::format("'{}'", s);
-}
+// A field or line quoted for an error message, as a clean excerpt (see printable_excerpt).
+std::string quote(std::string_view s) { return fmt::format("'{}'", printable_excerpt(s)); }
 
 // ---------------------------------------------------------------------------------------------
 // The file as lines, with error reporting that names the file and line
@@ -303,6 +299,10 @@ Packing read_native(const Source& src) {
     if (species_count < 1) {
         src.fail(ln, "species count is 0, expected at least 1 species");
     }
+    if (species_count > std::numeric_limits<int>::max()) {
+        src.fail(ln, fmt::format("species count is {}, more than packlab can index ({})", species_count,
+                                 std::numeric_limits<int>::max()));
+    }
     if (static_cast<std::int64_t>(fields.size()) - 2 != species_count) {
         src.fail(ln, fmt::format("species count is {} but {} names follow; expected "
                                  "'species <count>' and then exactly <count> names",
@@ -392,6 +392,7 @@ Packing read_lammps(const Source& src) {
 
     std::optional<std::int64_t> atom_count;
     std::optional<std::int64_t> type_count;
+    std::size_t type_line = 0;
     struct Axis {
         double lo = 0, hi = 0;
         std::size_t line = 0;
@@ -421,6 +422,11 @@ Packing read_lammps(const Source& src) {
             atom_count = parse_count(src, ln, fields[0], "atom count");
         } else if (fields.size() == 3 && fields[1] == "atom" && fields[2] == "types") {
             type_count = parse_count(src, ln, fields[0], "atom type count");
+            type_line = ln;
+            if (*type_count > std::numeric_limits<int>::max()) {
+                src.fail(ln, fmt::format("atom type count is {}, more than packlab can index ({})",
+                                         *type_count, std::numeric_limits<int>::max()));
+            }
         } else if (fields.size() == 6 && fields[3] == "xy" && fields[4] == "xz" &&
                    fields[5] == "yz") {
             for (int k = 0; k < 3; ++k) {
@@ -499,6 +505,8 @@ Packing read_lammps(const Source& src) {
     packing.particles.reserve(reserve_hint(n, src));
     IdRegistry ids(reserve_hint(n, src));
     int max_type = 0;
+    std::size_t max_type_line = 0;
+    std::int64_t masses = 0;  // entries of the Masses section: types the file describes
 
     while (i < src.line_count()) {
         // src.line(i) is a section name line.
@@ -563,10 +571,14 @@ Packing read_lammps(const Source& src) {
                     src.fail(ln, type_count ? fmt::format("atom type is {}, expected 1 to {} (the "
                                                           "header declares {} atom types)",
                                                           type, *type_count, *type_count)
-                                            : fmt::format("atom type is {}, expected >= 1", type));
+                                            : fmt::format("atom type is {}, expected 1 to {}", type,
+                                                          type_limit));
                 }
                 p.species = static_cast<int>(type - 1);
-                max_type = std::max(max_type, static_cast<int>(type));
+                if (type > max_type) {
+                    max_type = static_cast<int>(type);
+                    max_type_line = ln;
+                }
                 p.radius = parse_positive(src, ln, fields[2], "diameter") / 2;
                 p.density = parse_positive(src, ln, fields[3], "density");
                 p.x = parse_double(src, ln, fields[4], "x") - axes[0].lo;
@@ -583,11 +595,13 @@ Packing read_lammps(const Source& src) {
             }
         }
         // Skip the rest of this section (or all of a skipped one) up to the next section name.
+        const bool in_masses = fields.size() == 1 && fields[0] == "Masses";
         for (; i < src.line_count(); ++i) {
             const std::string_view content = strip_hash_comment(src.line(i));
             if (content.empty()) continue;
             split_into(content, fields);
             if (starts_with_letter(fields[0])) break;
+            if (in_masses) ++masses;
             if (atoms_line && *atoms_line == section_ln) {
                 src.fail(i + 1, fmt::format("more lines in the Atoms section (line {}) than the {} "
                                             "atoms declared in the header",
@@ -602,7 +616,22 @@ Packing read_lammps(const Source& src) {
                              "section",
                              n));
     }
-    const int types = type_count ? static_cast<int>(*type_count) : max_type;
+    // One species name is made per type, so the type count must be one the file can back: a type
+    // is either used by an atom or described by a Masses entry. Without this bound a header of
+    // "2000000000 atom types" builds two billion names (gigabytes) from one line.
+    const std::int64_t backed = n + masses;
+    if (type_count && *type_count > backed) {
+        src.fail(type_line, fmt::format("the header declares {} atom types, but the file holds only {} "
+                                        "atoms and {} Masses entries: at most {} types can be in use",
+                                        *type_count, n, masses, backed));
+    }
+    if (!type_count && max_type > backed) {
+        src.fail(max_type_line, fmt::format("atom type is {} with no '<T> atom types' header line, but the "
+                                            "file holds only {} atoms and {} Masses entries: types must "
+                                            "be numbered from 1 up to at most {}",
+                                            max_type, n, masses, backed));
+    }
+    const auto types = static_cast<int>(type_count ? *type_count : max_type);
     for (int t = 1; t <= types; ++t) packing.species_names.push_back(std::to_string(t));
     return packing;
 }
@@ -687,10 +716,13 @@ XyzColumns parse_properties(const Source& src, std::size_t ln, const std::string
         {
             const std::string& w = parts[k + 2];
             auto [ptr, ec] = std::from_chars(w.data(), w.data() + w.size(), width);
-            if (w.empty() || ec != std::errc() || ptr != w.data() + w.size() || width < 1) {
+            // A column count beyond int range cannot match any line, and bounding it keeps the
+            // running total below overflow.
+            if (w.empty() || ec != std::errc() || ptr != w.data() + w.size() || width < 1 ||
+                width > std::numeric_limits<int>::max()) {
                 src.fail(ln, fmt::format("malformed Properties={}: column count {} of '{}' is not "
                                          "a positive integer; {}",
-                                         quote(spec), quote(w), parts[k], expected));
+                                         quote(spec), quote(w), printable_excerpt(parts[k]), expected));
             }
         }
         auto require = [&](std::string_view want_type, std::int64_t want_width,
@@ -698,7 +730,7 @@ XyzColumns parse_properties(const Source& src, std::size_t ln, const std::string
             if (type != want_type || width != want_width) {
                 src.fail(ln, fmt::format("Properties column '{}:{}:{}' has the wrong type or "
                                          "width, expected {}:{}:{}",
-                                         parts[k], parts[k + 1], parts[k + 2], name,
+                                         parts[k], printable_excerpt(parts[k + 1]), parts[k + 2], name,
                                          static_cast<char>(std::toupper(
                                              static_cast<unsigned char>(want_type[0]))),
                                          want_width));
@@ -718,7 +750,7 @@ XyzColumns parse_properties(const Source& src, std::size_t ln, const std::string
             require("i", 1, cols.id);
         } else if (type != "s" && type != "r" && type != "i" && type != "l") {
             src.fail(ln, fmt::format("Properties column '{}' has type '{}', expected S, R, I or L",
-                                     parts[k], parts[k + 1]));
+                                     printable_excerpt(parts[k]), printable_excerpt(parts[k + 1])));
         }
         cols.total += static_cast<std::size_t>(width);
     }
@@ -787,7 +819,7 @@ Packing read_xyz(const Source& src) {
             if (!ok) {
                 src.fail(2, fmt::format("the box is not a cube: Lattice=\"{}\", expected \"L 0 0 "
                                         "0 L 0 0 0 L\" with L > 0",
-                                        lattice->value));
+                                        printable_excerpt(lattice->value)));
             }
         }
     }
@@ -996,6 +1028,23 @@ long process_id() {
 // ---------------------------------------------------------------------------------------------
 // Public API
 
+std::string printable_excerpt(std::string_view text, std::size_t max_bytes) {
+    // Binary input must not reach the terminal raw: control bytes garble it and a NUL would end
+    // the message early (what() is a C string). Bytes outside printable ASCII become \xNN, so
+    // the excerpt is also valid UTF-8 whatever the file holds.
+    const bool cut = text.size() > max_bytes;
+    if (cut) text = text.substr(0, max_bytes);
+    std::string out;
+    out.reserve(text.size() + (cut ? 3 : 0));
+    for (const char c : text) {
+        const auto b = static_cast<unsigned char>(c);
+        if (b >= 0x20 && b < 0x7f) out += c;
+        else out += fmt::format("\\x{:02X}", b);
+    }
+    if (cut) out += "...";
+    return out;
+}
+
 PackingFormat packing_format_from_path(const std::string& path) {
     const std::string ext = lower(fs::path(path).extension().string());
     if (ext == ".packing") return PackingFormat::native;
@@ -1035,13 +1084,23 @@ Packing read_packing(const std::string& path, PackingFormat format, double box_e
                                     "in a scene",
                                     path));
     }
+    Packing packing;
     switch (format) {
-        case PackingFormat::native: return read_native(src);
-        case PackingFormat::lammps_data: return read_lammps(src);
-        case PackingFormat::extended_xyz: return read_xyz(src);
+        case PackingFormat::native: packing = read_native(src); break;
+        case PackingFormat::lammps_data: packing = read_lammps(src); break;
+        case PackingFormat::extended_xyz: packing = read_xyz(src); break;
         case PackingFormat::xyzr_columns: return read_xyzr(src, box_edge);
     }
-    throw UserError(fmt::format("{}: unsupported packing format", path));
+    // A box edge is only for the plain columns. Ignoring one that disagrees with the file's own
+    // box would measure another packing than the user asked for; the file's box is the one its
+    // positions belong to.
+    if (box_edge != 0.0 && !(std::fabs(box_edge - packing.box_edge) <= cube_tolerance * packing.box_edge)) {
+        throw UserError(fmt::format("{}: a box edge ({}) was given, but this {} file carries its own box "
+                                    "(edge {}); the box edge (--box, [start] box_edge) is only for plain "
+                                    "x y z r files: omit it",
+                                    path, box_edge, to_string(format), packing.box_edge));
+    }
+    return packing;
 }
 
 Packing read_packing(const std::string& path, double box_edge) {

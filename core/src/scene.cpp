@@ -11,6 +11,7 @@
 
 #include "packlab/error.hpp"
 #include "packlab/registry.hpp"
+#include "packlab/scene_run.hpp"
 
 namespace packlab {
 
@@ -41,9 +42,11 @@ std::vector<Schema> make_schemas() {
         .add(integer("seed", 1, "seed of every random stream of the run", 0))
         .add(integer("threads", 0, "OpenMP threads; 0 = all cores (results are bit-identical for any count)", 0));
     s.emplace_back("box", "The periodic cubic box. Give edge, or volume_fraction of the placed particles, or neither when [start] packing gives the box.");
-    s.back().add(real("edge", 0, "m", "box edge; 0 = from volume_fraction or the start packing", 0.0))
-        .add(real("volume_fraction", 0, "1", "solid volume fraction of the placed particles at full radius; 0 = use edge",
-                  0.0, max_volume_fraction));
+    // Defaults on the exclusive bound 0 mean "not given": 0 itself cannot be written.
+    s.back().add(real("edge", 0, "m", "box edge; default (not given): from volume_fraction or the start packing", 0.0,
+                      {}, true))
+        .add(real("volume_fraction", 0, "1", "solid volume fraction of the placed particles at full radius; default "
+                  "(not given): use edge", 0.0, max_volume_fraction, true));
     s.emplace_back("species", "A kind of particle ([[species]], one table each; the first sets the reduced units).");
     s.back().add(text("name", std::nullopt, "the species name, used by [[contact]] between"))
         .add(required_real("radius", "m", "particle radius", 0.0, true))
@@ -145,7 +148,16 @@ void apply_override(toml::table& root, const std::string& assignment, const Regi
         const auto& schemas = scene_schemas();
         const auto found = std::find_if(schemas.begin(), schemas.end(),
                                         [&](const Schema& s) { return s.component() == path.front(); });
-        if (path.front() == "protocol" && path.size() == 2) {
+        // Every section's keys are plain values: a deeper path names a table that is not there.
+        const auto too_deep = [&](const std::string& section) {
+            return UserError(fmt::format("{}: the key path is too deep: '{}' is not a table in [{}], whose keys are "
+                                         "plain values; expected {}.KEY=VALUE", where, path[1], section, section));
+        };
+        if (path.size() < 2)
+            throw UserError(fmt::format("{}: expected SECTION.KEY=VALUE, e.g. relax.steps=500 or protocol.n_void=500",
+                                        where));
+        if (path.front() == "protocol") {
+            if (path.size() != 2) throw too_deep("protocol");
             if (path[1] != "name") {
                 const toml::node* name = root["protocol"]["name"].node();
                 if (!name || !name->is_string())
@@ -154,6 +166,9 @@ void apply_override(toml::table& root, const std::string& assignment, const Regi
                 single.insert(path[1], *parsed.get("value"));
                 protocol_schema(registry, name->as_string()->get(), where).validate(single, where, "[protocol]");
             }
+        } else if (path.front() == "metric") {
+            throw UserError(fmt::format("{}: arrays of tables such as [[metric]] cannot be overridden; edit the scene",
+                                        where));
         } else if (found == schemas.end()) {
             std::vector<std::string> names;
             for (const auto& s : schemas) names.push_back(s.component());
@@ -164,7 +179,7 @@ void apply_override(toml::table& root, const std::string& assignment, const Regi
             throw UserError(fmt::format("{}: arrays of tables such as [[{}]] cannot be overridden; edit the scene",
                                         where, found->component()));
         else if (path.size() != 2)
-            throw UserError(fmt::format("{}: expected SECTION.KEY, e.g. relax.steps", where));
+            throw too_deep(path.front());
         else {
             toml::table single;
             single.insert(path[1], *parsed.get("value"));
@@ -198,6 +213,15 @@ const std::vector<Schema>& scene_schemas() {
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides, const Registry* registry) {
+    // A folder reads as an empty file, which would be reported as a scene without species.
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+        const bool holds_run = std::filesystem::is_regular_file(std::filesystem::path(path) / resume_scene_file, ec);
+        throw UserError(fmt::format("{}: is a folder, not a scene file{}", path,
+                                    holds_run ? fmt::format(" (it holds a packlab run: to continue it, packlab run "
+                                                            "--resume {})", path)
+                                              : std::string("; give the scene's .toml file")));
+    }
     toml::table root;
     try {
         root = toml::parse_file(path);
@@ -213,7 +237,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     for (auto&& [key, node] : root) {
         const std::string k(key.str());
         if (std::find(sections.begin(), sections.end(), k) == sections.end())
-            throw UserError(fmt::format("{}:{}: unknown section '{}'; allowed: {}", path, line_of(node), k,
+            throw UserError(fmt::format("{}:{}: unknown section '{}'; allowed: {}", path, line_of(node), printable_excerpt(k),
                                         fmt::join(sections, ", ")));
         const bool array = (k == "species" || k == "contact" || k == "metric");
         if (array && !node.is_array_of_tables())
@@ -254,9 +278,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
             } catch (const UserError& e) {
                 throw UserError(fmt::format("{}:{}: {}", path, line_of(*name), e.what()));
             }
-            toml::table params = t;
-            params.erase("name");
-            scene.metrics.push_back({metric, info->schema.validate(params, path, fmt::format("[[metric]] #{}", k + 1))});
+            // Validated in place, 'name' skipped: a copy of a toml++ table loses its source lines.
+            scene.metrics.push_back(
+                {metric, info->schema.validate(t, path, fmt::format("[[metric]] #{}", k + 1), {"name"})});
             std::ostringstream m;
             emit_table(m, "[[metric]]", scene.metrics.back().params, fmt::format("name = {}\n", format_value(metric)));
             metrics_normalised += m.str();
@@ -274,10 +298,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
             throw UserError(fmt::format("{}:{}: [protocol] needs name = \"...\" (the protocol to run)", path,
                                         line_of(*protocol)));
         scene.protocol_name = name->as_string()->get();
-        toml::table params = *protocol;
-        params.erase("name");
         const std::string where = fmt::format("{}:{}", path, line_of(*name));
-        scene.protocol = protocol_schema(registry, scene.protocol_name, where).validate(params, path, "[protocol]");
+        // Validated in place, 'name' skipped: a copy of a toml++ table loses its source lines, and
+        // the messages their line numbers.
+        scene.protocol =
+            protocol_schema(registry, scene.protocol_name, where).validate(*protocol, path, "[protocol]", {"name"});
         scene.damping = section("damping");
         scene.integrator = section("integrator");
         const ParamSet output = section("output");

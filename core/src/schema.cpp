@@ -136,9 +136,13 @@ private:
 
 std::uint32_t line_of(const toml::node& node) { return node.source().begin.line; }
 
+// The allowed range, then what the parameter is (its doc), so a refusal carries the reason for
+// the bound as `describe` shows it.
 std::string allowed_range_text(const Param& param) {
     std::string range = describe_range(param);
-    return range.empty() ? "any finite number" : range;
+    if (range.empty()) range = "any finite number";
+    if (!param.doc.empty()) range += fmt::format(" ({})", param.doc);
+    return range;
 }
 
 [[noreturn]] void fail_type(const Reporter& report, std::uint32_t line, const Param& param,
@@ -170,7 +174,7 @@ ParamValue convert(const Param& param, const toml::node& node, const Reporter& r
         const std::int64_t v = value->get();
         if (!in_range(param, static_cast<double>(v)))
             report.fail(line, fmt::format("'{}' = {} is out of range: allowed {}", param.name, v,
-                                          describe_range(param)));
+                                          allowed_range_text(param)));
         return v;
     }
     case ParamType::boolean: {
@@ -234,15 +238,21 @@ ParamValue convert(const Param& param, const toml::node& node, const Reporter& r
 std::string default_problem(const Param& param, const ParamValue& value) {
     if (value.index() != variant_index(param.type))
         return fmt::format("default {} is not {}", format_value(value), expected_phrase(param.type));
+    // A default may sit on an exclusive bound: it then means "not given" (e.g. [box]
+    // volume_fraction = 0: use the edge), a value the user cannot write.
+    const auto on_exclusive_bound = [&](double v) {
+        return (param.min && param.min_exclusive && v == *param.min) ||
+               (param.max && param.max_exclusive && v == *param.max);
+    };
     const auto check_real = [&](double v) {
-        return std::isfinite(v) && in_range(param, v);
+        return std::isfinite(v) && (in_range(param, v) || on_exclusive_bound(v));
     };
     switch (param.type) {
     case ParamType::real:
         if (!check_real(std::get<double>(value))) return "default is out of range";
         break;
     case ParamType::integer:
-        if (!in_range(param, static_cast<double>(std::get<std::int64_t>(value)))) return "default is out of range";
+        if (!check_real(static_cast<double>(std::get<std::int64_t>(value)))) return "default is out of range";
         break;
     case ParamType::real_list:
         for (double v : std::get<std::vector<double>>(value))

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <numeric>
 #include <ostream>
 
@@ -57,12 +58,36 @@ State initial_state(const Scene& scene) {
     // Species counts place particles at random, into the start packing's gaps if there is one.
     const PeriodicBox box(e.box_edge);
     std::vector<PlacementRequest> requests;
+    std::int64_t total = static_cast<std::int64_t>(state.size());
+    // At the placement radius, of the random placements alone: a start packing only takes room
+    // from them, so beyond the RSA limit they cannot succeed with or without one.
+    double placed_volume = 0.0;
+    std::vector<std::string> counts;
     for (std::size_t k = 0; k < e.species.size(); ++k) {
         const double r = e.species[k].radius * scene.radius_scale;
         requests.push_back({static_cast<int>(k), scene.species[k].count, r, sphere_mass(r, e.species[k].density)});
+        total += scene.species[k].count;
+        placed_volume += static_cast<double>(scene.species[k].count) * sphere_volume(r);
+        if (scene.species[k].count > 0)
+            counts.push_back(fmt::format("[[species]] '{}' count = {}", scene.species[k].name, scene.species[k].count));
     }
+    if (counts.empty()) return state;
+    // The plain job holds one engine, the state it is built from and the output packing.
+    const bool rotation = std::any_of(e.laws.begin(), e.laws.end(), [](const PairLaw& l) { return l.friction > 0; });
+    require_memory(total, 2, rotation, fmt::format("{}: {}", scene.path, fmt::join(counts, ", ")));
+    const std::string hint = "place at a smaller radius ([start] radius_scale, the radii grow to full before the "
+                             "relaxation), or give a larger box";
+    const double fraction = placed_volume / box.volume();
+    if (fraction > rsa_jamming_limit)
+        throw UserError(fmt::format("{}: random placement cannot succeed: the particles would fill {:.3f} of the box "
+                                    "at radius_scale {}, beyond the {} that random sequential addition can reach; {}",
+                                    scene.path, fraction, scene.radius_scale, rsa_jamming_limit, hint));
     Random rng(scene.seed);
-    place_random(state, box, requests, rng);
+    try {
+        place_random(state, box, requests, rng);
+    } catch (const UserError& error) {
+        throw UserError(fmt::format("{}: {}; {}", scene.path, error.what(), hint));
+    }
     return state;
 }
 

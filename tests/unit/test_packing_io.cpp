@@ -769,4 +769,42 @@ TEST_F(PackingIo, WriterRejectsUnwritableSpeciesNames) {
     EXPECT_FALSE(fs::exists(path("n.packing")));
 }
 
+// ---------------------------------------------------------------------------------------------
+// Bounds on what a file declares, and clean excerpts of binary input (issue 11)
+
+TEST(PrintableExcerpt, EscapesEveryByteOutsidePrintableAsciiAndCapsTheLength) {
+    EXPECT_EQ(packlab::printable_excerpt("plain text 1.5e-3"), "plain text 1.5e-3");
+    EXPECT_EQ(packlab::printable_excerpt(std::string("a\0b\x01\x7f\xff\t\n", 8)), "a\\x00b\\x01\\x7F\\xFF\\x09\\x0A");
+    EXPECT_EQ(packlab::printable_excerpt(std::string(100, 'x'), 10), std::string(10, 'x') + "...");
+    EXPECT_EQ(packlab::printable_excerpt(std::string(10, 'x'), 10), std::string(10, 'x'));
+}
+
+TEST_F(PackingIo, NativeSpeciesCountBeyondIntRangeIsRefused) {
+    const std::string msg = corrupt("s.packing", "# packlab packing 1\nbox_edge 1\nspecies 4294967297 a\nparticles 0\n",
+                                    PackingFormat::native, 3);
+    EXPECT_TRUE(contains(msg, "more than packlab can index")) << msg;
+}
+
+TEST_F(PackingIo, XyzColumnCountBeyondIntRangeIsRefused) {
+    // Three widths of 9e18 would wrap the running column total to a small number.
+    const std::string msg = corrupt("w.xyz",
+                                    "1\nLattice=\"1 0 0 0 1 0 0 0 1\" Properties=a:R:9000000000000000000:"
+                                    "b:R:9000000000000000000:c:R:9000000000000000000:species:S:1:pos:R:3:radius:R:1\n"
+                                    "a 0 0 0 0.1\n",
+                                    PackingFormat::extended_xyz, 2);
+    EXPECT_TRUE(contains(msg, "column count")) << msg;
+}
+
+TEST_F(PackingIo, BoxEdgeThatDisagreesIsRefusedForFormatsThatCarryTheirOwn) {
+    const Packing a = awkward_packing();
+    for (const PackingFormat f : {PackingFormat::native, PackingFormat::lammps_data, PackingFormat::extended_xyz}) {
+        const std::string p = path("own_box" + packlab::packing_extension(f));
+        packlab::write_packing(p, a, f);
+        const std::string msg = user_error_of([&] { packlab::read_packing(p, 5.0); });
+        EXPECT_TRUE(contains(msg, p + ": a box edge (5) was given")) << msg;
+        EXPECT_NO_THROW(packlab::read_packing(p));
+        EXPECT_NO_THROW(packlab::read_packing(p, a.box_edge));  // agreeing with the file is harmless
+    }
+}
+
 }  // namespace

@@ -139,25 +139,25 @@ TEST(Schema, InclusiveBoundAcceptsItsEdge) {
 }
 
 TEST(Schema, ExclusiveBoundRejectsItsEdge) {
-    EXPECT_EQ(error_of("radius = 0\n"), "scene.toml:1: [damping] 'radius' = 0 is out of range: allowed radius > 0");
+    EXPECT_EQ(error_of("radius = 0\n"), "scene.toml:1: [damping] 'radius' = 0 is out of range: allowed radius > 0 (the particle radius)");
     EXPECT_EQ(error_of("radius = 1\nlocal = 1.0\n"),
-              "scene.toml:2: [damping] 'local' = 1 is out of range: allowed 0 <= local < 1");
+              "scene.toml:2: [damping] 'local' = 1 is out of range: allowed 0 <= local < 1 (non-viscous damping coefficient)");
     EXPECT_EQ(error_of("radius = 1\nlocal = 0.999\n"), "");
 }
 
 TEST(Schema, OutOfRangeBeyondTheBounds) {
     EXPECT_EQ(error_of("radius = 1\nlocal = 1.5\n"),
-              "scene.toml:2: [damping] 'local' = 1.5 is out of range: allowed 0 <= local < 1");
+              "scene.toml:2: [damping] 'local' = 1.5 is out of range: allowed 0 <= local < 1 (non-viscous damping coefficient)");
     EXPECT_EQ(error_of("radius = 1\nviscous = -0.25\n"),
-              "scene.toml:2: [damping] 'viscous' = -0.25 is out of range: allowed viscous >= 0");
+              "scene.toml:2: [damping] 'viscous' = -0.25 is out of range: allowed viscous >= 0 (viscous damping ratio)");
     EXPECT_EQ(error_of("radius = 1\nsteps = 0\n"),
-              "scene.toml:2: [damping] 'steps' = 0 is out of range: allowed steps >= 1");
+              "scene.toml:2: [damping] 'steps' = 0 is out of range: allowed steps >= 1 (relaxation steps)");
 }
 
 TEST(Schema, NonFiniteRealsAreRejected) {
-    EXPECT_EQ(error_of("radius = inf\n"), "scene.toml:1: [damping] 'radius' = inf is out of range: allowed radius > 0");
+    EXPECT_EQ(error_of("radius = inf\n"), "scene.toml:1: [damping] 'radius' = inf is out of range: allowed radius > 0 (the particle radius)");
     EXPECT_EQ(error_of("radius = 1\nlocal = nan\n"),
-              "scene.toml:2: [damping] 'local' = nan is out of range: allowed 0 <= local < 1");
+              "scene.toml:2: [damping] 'local' = nan is out of range: allowed 0 <= local < 1 (non-viscous damping coefficient)");
     Schema unbounded("x", "");
     unbounded.add({.name = "v", .type = ParamType::real, .default_value = 0.0});
     EXPECT_THROW(unbounded.validate(parse("v = -inf\n"), "scene.toml", "[x]"), UserError);
@@ -201,9 +201,9 @@ TEST(Schema, ListsAreValidatedItemByItem) {
     EXPECT_EQ(error_of("radius = 1\nradii = [1, \"a\"]\n"),
               "scene.toml:2: [damping] 'radii' must be a list of real numbers, got array with string at index 1");
     EXPECT_EQ(error_of("radius = 1\nradii = [1, -2]\n"),
-              "scene.toml:2: [damping] 'radii'[1] = -2 is out of range: allowed radii > 0");
+              "scene.toml:2: [damping] 'radii'[1] = -2 is out of range: allowed radii > 0 (radius classes)");
     EXPECT_EQ(error_of("radius = 1\nradii = [\n  1,\n  0,\n]\n"),  // line of the offending item
-              "scene.toml:4: [damping] 'radii'[1] = 0 is out of range: allowed radii > 0");
+              "scene.toml:4: [damping] 'radii'[1] = 0 is out of range: allowed radii > 0 (radius classes)");
     EXPECT_EQ(error_of("radius = 1\nradii = 3\n"),
               "scene.toml:2: [damping] 'radii' must be a list of real numbers, got integer 3");
     EXPECT_EQ(error_of("radius = 1\nnames = [\"a\", 1]\n"),
@@ -252,9 +252,6 @@ TEST(Schema, AddRejectsProgrammingErrors) {
     EXPECT_THROW(schema.add({.name = "c", .type = ParamType::string, .default_value = true}), std::logic_error);
     EXPECT_THROW(schema.add({.name = "d", .type = ParamType::real, .default_value = -1.0, .min = 0.0}),
                  std::logic_error);
-    EXPECT_THROW(schema.add({.name = "e", .type = ParamType::real, .default_value = 0.0, .min = 0.0,
-                             .min_exclusive = true}),
-                 std::logic_error);
     EXPECT_THROW(schema.add({.name = "f", .type = ParamType::string, .default_value = std::string("z"),
                              .choices = {"p", "q"}}),
                  std::logic_error);
@@ -266,6 +263,27 @@ TEST(Schema, AddRejectsProgrammingErrors) {
                  std::logic_error);
     EXPECT_EQ(schema.params().size(), 1u);
     EXPECT_NO_THROW(schema.add({.name = "i", .type = ParamType::real, .default_value = 0.0, .min = 0.0}));
+}
+
+// A default on an exclusive bound means "not given" (e.g. [box] volume_fraction = 0: use the
+// edge): it is a valid declaration, and the user cannot write that value.
+TEST(Schema, DefaultOnAnExclusiveBoundMeansNotGiven) {
+    Schema schema("box", "");
+    schema.add({.name = "fraction", .type = ParamType::real, .default_value = 0.0, .min = 0.0, .max = 0.74,
+                .min_exclusive = true, .doc = "volume fraction; 0 = not given"});
+    const ParamSet defaults = schema.validate(parse(""), "scene.toml", "[box]");
+    EXPECT_EQ(defaults.real("fraction"), 0.0);
+    EXPECT_FALSE(defaults.given("fraction"));
+    try {
+        schema.validate(parse("fraction = 0\n"), "scene.toml", "[box]");
+        ADD_FAILURE() << "fraction = 0 was accepted";
+    } catch (const UserError& e) {
+        EXPECT_EQ(std::string(e.what()), "scene.toml:1: [box] 'fraction' = 0 is out of range: allowed 0 < fraction "
+                                         "<= 0.74 (volume fraction; 0 = not given)");
+    }
+    EXPECT_THROW(Schema("x", "").add({.name = "y", .type = ParamType::real, .default_value = -1.0, .min = 0.0,
+                                      .min_exclusive = true}),
+                 std::logic_error);
 }
 
 TEST(Schema, IntegerDefaultForRealIsStoredAsDouble) {

@@ -10,9 +10,9 @@
 namespace packlab {
 
 // Every metric of `requests` on `packing`, in order. Throws UserError / NumericalError naming
-// the metric that failed.
+// the metric that failed, and `source` (the packing's file, when it came from one) first.
 std::vector<Result> run_metrics(const Registry& registry, const Packing& packing,
-                                const std::vector<Scene::MetricRequest>& requests);
+                                const std::vector<Scene::MetricRequest>& requests, const std::string& source = {});
 
 // Requests for the named metrics with default parameters; no names = every registered metric.
 std::vector<Scene::MetricRequest> default_metric_requests(const Registry& registry,

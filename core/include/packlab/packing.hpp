@@ -2,6 +2,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace packlab {
@@ -41,6 +42,10 @@ Packing read_packing(const std::string& path, double box_edge = 0.0);  // format
 // write never leaves a half-written file and never destroys an existing one.
 void write_packing(const std::string& path, const Packing& packing, PackingFormat format);
 void write_packing(const std::string& path, const Packing& packing);  // format from the name
+
+// Input text as it may be quoted in an error message: bytes outside printable ASCII as \xNN, at
+// most `max_bytes` of the input (then "..."). Every reader that echoes its input uses this.
+std::string printable_excerpt(std::string_view text, std::size_t max_bytes = 60);
 
 // Write `text` to `path` atomically (temporary file + rename). Throws UserError on failure.
 void write_file_atomically(const std::string& path, const std::string& text);

@@ -61,7 +61,7 @@ Result DensityFluctuation::compute(const Frame& frame) const {
         }
     const std::int64_t n = static_cast<std::int64_t>(x.size());
     if (n < 2)
-        throw UserError(fmt::format("density_fluctuation: {} has {} particle(s); density fluctuations need at least 2",
+        throw UserError(fmt::format("{} has {} particle(s); density fluctuations need at least 2",
                                     m_species < 0 ? std::string("the packing") : fmt::format("species {}", m_species),
                                     n));
 
