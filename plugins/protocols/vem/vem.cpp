@@ -116,7 +116,9 @@ Schema vem_schema() {
                     "cycles push the structural particles into a connected porous packing. Defaults are the paper's "
                     "Table 1; see plugins/protocols/vem/README.md for the choices the papers leave open.");
     s.add(integer_param("n_structural", 8000, "structural particles N_S", 1))
-        .add(integer_param("n_void", 1000, "void particles N_V (fewer = more heterogeneous)", 0))
+        .add(integer_param("n_void", 1000,
+                           "void particles N_V (fewer = more heterogeneous); at least 1: without voids nothing pushes "
+                           "the structural particles together, so no target CN can be reached", 1))
         .add(real_param("volume_fraction", 0.40, "1", "structural volume fraction Phi_S (sets the box)", 0.0,
                         max_volume_fraction, true, true))
         .add(real_param("radius_structural", 2.5e-7, "m", "structural radius r_S", 0.0, {}, true))
@@ -151,10 +153,67 @@ void Vem::run(ProtocolContext& ctx) {
     const VemParams v = read_params(*ctx.params);
     std::ostream& log = *ctx.log;
 
-    // Checks of the method's own limits, before anything is written.
-    if (v.n_void == 0)
-        throw UserError(fmt::format("{}: [protocol] n_void = 0: without voids nothing pushes the structural particles "
-                                    "together, so the target CN {:.3g} can never be reached", scene.path, v.target_cn));
+    // Checks of the method's own limits, before anything is written or allocated. (n_void >= 1 is
+    // the schema's.)
+    // The placement is random sequential addition of the structural particles at r_S/(m+1) and the
+    // voids at r_V0. With L^3 = 4 pi N_S / (3 Phi_S) (the box below), their volume fraction is
+    // Phi_S / (m+1)^3 + Phi_S (N_V / N_S) r_V0^3; beyond the RSA limit no number of trials places them.
+    const double placed_fraction =
+        v.volume_fraction / std::pow(static_cast<double>(v.blowup_steps + 1), 3) +
+        v.volume_fraction * (static_cast<double>(v.n_void) / static_cast<double>(v.n_structural)) *
+            std::pow(v.initial_void_radius, 3);
+    const std::string placement_hint =
+        "use fewer voids (n_void), a smaller initial_void_radius, or more blowup_steps (the structural particles "
+        "are placed at r_S/(blowup_steps+1))";
+    if (placed_fraction > rsa_jamming_limit)
+        throw UserError(fmt::format("{}: [protocol] n_void = {} at initial_void_radius = {} (and n_structural = {} at "
+                                    "r_S/{}) would fill {:.3g} of the box at placement, beyond the {} that random "
+                                    "sequential addition can reach; {}",
+                                    scene.path, v.n_void, v.initial_void_radius, v.n_structural, v.blowup_steps + 1,
+                                    placed_fraction, rsa_jamming_limit, placement_hint));
+    // The run holds the engine, its copy from before each cycle, the refinement's trial and best
+    // engines, and the checkpoint's copy of the state: five copies at most.
+    require_memory(v.n_structural + v.n_void, 5, v.friction > 0,
+                   fmt::format("{}: [protocol] n_structural = {} and n_void = {}", scene.path, v.n_structural,
+                               v.n_void));
+    // The reduced quantities the engine computes with (METHOD.md s.2). It multiplies two of them
+    // (series stiffness k_i k_j / (k_i + k_j), effective mass m_i m_j / (m_i + m_j)), so each must stay
+    // within 1e-100..1e100 for the products to be normal doubles: normal_stiffness_structural = 1e300
+    // makes the void stiffness 1e-298 and the void-void contact stiffness underflow to 0.
+    auto require_reduced = [&](const std::string& keys, const std::string& what, double value) {
+        constexpr double lo = 1e-100, hi = 1e100;
+        if (!(std::isfinite(value) && value >= lo && value <= hi))
+            throw UserError(fmt::format("{}: [protocol] {} gives {} = {:.3g} in reduced units, outside the {:g} to {:g} "
+                                        "the engine computes with; bring these values closer together",
+                                        scene.path, keys, what, value, lo, hi));
+    };
+    require_reduced("normal_stiffness_void / normal_stiffness_structural", "the void stiffness",
+                    v.kn_v / v.kn_s);
+    require_reduced("density_void / density_structural", "the void density", v.density_v / v.density_s);
+    require_reduced("density_void / density_structural and initial_void_radius", "the initial void mass",
+                    v.density_v / v.density_s * std::pow(v.initial_void_radius, 3));
+    if (v.friction > 0) {  // shear stiffness is inert without friction
+        if (v.ks_s > 0)
+            require_reduced("shear_stiffness_structural / normal_stiffness_structural", "the structural shear stiffness",
+                            v.ks_s / v.kn_s);
+        if (v.ks_v > 0)
+            require_reduced("shear_stiffness_void / normal_stiffness_structural", "the void shear stiffness",
+                            v.ks_v / v.kn_s);
+    }
+    require_reduced("n_structural and volume_fraction", "the box edge",
+                    std::cbrt(4.0 * pi * static_cast<double>(v.n_structural) / (3.0 * v.volume_fraction)));
+    // The SI scale: the unit mass and time must be normal doubles too, or every conversion is 0 or inf.
+    const double unit_mass = sphere_mass(v.radius, v.density_s), unit_time = std::sqrt(unit_mass / v.kn_s);
+    if (!std::isnormal(unit_mass) || !std::isnormal(unit_time) || !std::isnormal(unit_time * unit_time))
+        throw UserError(fmt::format("{}: [protocol] radius_structural = {} m, density_structural = {} kg/m^3 and "
+                                    "normal_stiffness_structural = {} N/m give a unit mass of {:.3g} kg and a unit time "
+                                    "of {:.3g} s, which a double cannot hold; use values nearer the physical scale",
+                                    scene.path, v.radius, v.density_s, v.kn_s, unit_mass, unit_time));
+    if (const double dt = scene.integrator.real("time_step"); dt > 0)
+        if (const double reduced = dt / unit_time; !(std::isfinite(reduced) && reduced >= 1e-100 && reduced <= 1e100))
+            throw UserError(fmt::format("{}: [integrator] time_step = {} s is {:.3g} unit times of {:.3g} s, outside "
+                                        "the 1e-100 to 1e100 the engine computes with", scene.path, dt, reduced,
+                                        unit_time));
     // Warnings about the method's limits go to the log as they arise and to run.json at the end.
     std::vector<std::string> warnings;
     auto warn = [&](std::string w) {
@@ -212,14 +271,22 @@ void Vem::run(ProtocolContext& ctx) {
         Random rng(static_cast<std::uint64_t>(v.seed));
         const PeriodicBox box(config.box_edge);
         const double r0 = 1.0 / static_cast<double>(v.blowup_steps + 1);
+        // Placement is a stop point: at millions of particles it takes seconds. Stopped there, the
+        // run has written nothing of its own yet, so there is nothing to resume.
+        bool placed = false;
         try {
-            place_random(state, box,
-                         {{structural, v.n_structural, r0, sphere_mass(r0, config.species[0].density)},
-                          {void_species, v.n_void, v.initial_void_radius,
-                           sphere_mass(v.initial_void_radius, config.species[1].density)}},
-                         rng);
+            placed = place_random(state, box,
+                                  {{structural, v.n_structural, r0, sphere_mass(r0, config.species[0].density)},
+                                   {void_species, v.n_void, v.initial_void_radius,
+                                    sphere_mass(v.initial_void_radius, config.species[1].density)}},
+                                  rng, 100000, [&] { return ctx.stop_requested && ctx.stop_requested->load(); });
         } catch (const UserError& e) {
-            throw UserError(fmt::format("{}: VEM placement: {}", scene.path, e.what()));
+            throw UserError(fmt::format("{}: VEM placement: {}; {}", scene.path, e.what(), placement_hint));
+        }
+        if (!placed) {
+            log << "interrupted during the placement: no checkpoint was written (run the scene again to start over)\n";
+            ctx.interrupted = true;
+            return;
         }
         engine.emplace(config, std::move(state));
     }
