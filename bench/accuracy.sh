@@ -107,7 +107,7 @@ vem() {
     local sets=(--set protocol.n_structural=$ns --set protocol.n_void=$ns --set 'output.formats=["native"]')
     local kv
     for kv in "$@"; do sets+=(--set "$kv"); done
-    timed "vem_$name" "$packlab" run "$scene" -o "$work/vem/$name" --threads 2 "${sets[@]}"
+    timed "vem_$name" "$packlab" run "$scene" -o "$work/vem/$name" --force --threads 2 "${sets[@]}"
     progress "  vem $name: $(seconds_of "vem_$name") s"
 }
 # same FILE FILE WHAT: byte-identical packings, else a loud failure.
@@ -120,10 +120,10 @@ progress "plan: $mode; work in $work; document $doc; load average at start $load
 # ---- 1. The fixed packing (quick scene, N_S = $p0_ns), at 2 threads and at 1 -----------------
 p0_sets=(--set protocol.n_structural=$p0_ns --set protocol.n_void=$p0_ns --set 'output.formats=["native"]')
 progress "1/7 the fixed packing: quick scene, N_S = N_V = $p0_ns, 2 threads"
-timed p0_t2 "$packlab" run "$scene" -o "$work/p0" --threads 2 "${p0_sets[@]}"
+timed p0_t2 "$packlab" run "$scene" -o "$work/p0" --force --threads 2 "${p0_sets[@]}"
 progress "  $(seconds_of p0_t2) s"
 progress "2/7 the same run on 1 thread"
-timed p0_t1 "$packlab" run "$scene" -o "$work/p0_t1" --threads 1 "${p0_sets[@]}"
+timed p0_t1 "$packlab" run "$scene" -o "$work/p0_t1" --force --threads 1 "${p0_sets[@]}"
 same "$work/p0/packing.packing" "$work/p0_t1/packing.packing" "threads 1 and 2"
 progress "  $(seconds_of p0_t1) s; packings byte-identical"
 

@@ -32,7 +32,7 @@ printf '%-8s %-10s %-10s %-10s %-10s %-8s %-10s\n' N_V a a_err I_df k CN max_ove
 for nv in 2000 1000 500 250 125; do
     dir="$out/nv$nv"
     "$packlab" run "$here/../scenes/quick.toml" --set protocol.n_void=$nv --set protocol.steps_per_cycle=$steps \
-        -o "$dir" > "$dir.log" 2>&1 || { echo "N_V = $nv failed: see $dir.log" >&2; continue; }
+        -o "$dir" --force > "$dir.log" 2>&1 || { echo "N_V = $nv failed: see $dir.log" >&2; continue; }
     r="$dir/results.json"
     printf '%-8s %-10.4f %-10.5f %-10.3f %-10s %-8.3f %-10.4f\n' "$nv" "$(value pore_size a "$r")" \
         "$(awk -v key='"a":' '$1 == key { sub(/.*"error": /, ""); sub(/,.*/, ""); print; exit }' "$r")" \

@@ -7,5 +7,7 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)"
-./build/headless/packlab run scenes/quick.toml -o out/quick
+# --force: running this script again replaces the previous out/quick (packlab refuses a folder
+# holding another run otherwise).
+./build/headless/packlab run scenes/quick.toml -o out/quick --force
 echo "results in out/quick: index.html (the report), packing.packing (.data, .xyz), history.csv, run.json, results.json"
