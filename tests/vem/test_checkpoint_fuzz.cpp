@@ -355,3 +355,24 @@ TEST(CheckpointFuzzCli, RandomMutationsResumeOrExitTwo) {
     // Every mutation here changes a checksummed byte or a column's length, so all are refused.
     EXPECT_EQ(refused, cases);
 }
+
+// What the file alone cannot tell, the VEM checks against the scene on resume: the particle count
+// of each species and the stage reached. A resealed checkpoint with a void turned structural, or
+// a cycle count beyond the scene's, passes the loader and must still be refused (exit 2) before
+// it runs (before: it resumed into a packing of the wrong composition). Seen failing with the
+// checks removed from vem.cpp (exit 0).
+TEST(CheckpointFuzzCli, CountsAndStagesThatDisagreeWithTheSceneAreRefused) {
+    const fs::path dir = packlab::testing::fresh_dir("checkpoint_fuzz", "scene_checks");
+    const std::string swapped = crafted([](VemCheckpoint& c) {
+        for (auto& s : c.state.species)
+            if (s == 1) {
+                s = 0;
+                break;
+            }
+    });
+    EXPECT_EQ(resume_with(swapped, dir), 2) << slurp(dir / "stderr.txt");
+    EXPECT_NE(slurp(dir / "stderr.txt").find("structural and"), std::string::npos) << slurp(dir / "stderr.txt");
+    const std::string beyond = crafted([](VemCheckpoint& c) { c.cycles_done = 1000000; });
+    EXPECT_EQ(resume_with(beyond, dir), 2) << slurp(dir / "stderr.txt");
+    EXPECT_NE(slurp(dir / "stderr.txt").find("cycles_done = 1000000"), std::string::npos) << slurp(dir / "stderr.txt");
+}

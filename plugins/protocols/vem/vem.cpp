@@ -262,6 +262,20 @@ void Vem::run(ProtocolContext& ctx) {
         if (progress.scene != identity)
             throw UserError(fmt::format("{}: the checkpoint belongs to another scene (the scene or --set values "
                                         "changed since it was written)", checkpoint_path));
+        // The file's columns are checked on load; what only the scene knows is checked here: the
+        // particle counts of each species and the stage reached.
+        const auto count = [&](int species) {
+            return std::count(progress.state.species.begin(), progress.state.species.end(), species);
+        };
+        if (count(structural) != v.n_structural || count(void_species) != v.n_void)
+            throw UserError(fmt::format("{} is corrupt: it holds {} structural and {} void particles, the scene {} and {}",
+                                        checkpoint_path, count(structural), count(void_species), v.n_structural,
+                                        v.n_void));
+        if (progress.blowups_done > v.blowup_steps || progress.cycles_done > v.max_cycles ||
+            (progress.cycles_done > 0 && progress.blowups_done != v.blowup_steps))
+            throw UserError(fmt::format("{} is corrupt: blowups_done = {} and cycles_done = {} are not a stage of this "
+                                        "scene (blowup_steps = {}, max_cycles = {})", checkpoint_path,
+                                        progress.blowups_done, progress.cycles_done, v.blowup_steps, v.max_cycles));
         engine.emplace(config, progress.state);
         engine->set_clock(progress.engine_time, progress.engine_steps);
         log << fmt::format("resuming after {} blow-up steps and {} cycles\n", progress.blowups_done, progress.cycles_done);
