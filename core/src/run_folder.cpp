@@ -117,8 +117,6 @@ FolderContents inspect(const fs::path& dir, bool probe_lock) {
             c.packlab_files.push_back(name);
     }
     std::sort(c.packlab_files.begin(), c.packlab_files.end());
-    // The lock file alone (left by a refused or finished writer) is not a run.
-    if (c.packlab_files.size() == 1 && c.packlab_files[0] == lock_file) c.packlab_files.clear();
     const auto run = read_run_json(dir);
     if (run.contains("state") && run["state"].is_string()) c.state = run["state"].get<std::string>();
     if (run.contains("stage") && run["stage"].is_string()) c.stage = run["stage"].get<std::string>();
@@ -126,9 +124,16 @@ FolderContents inspect(const fs::path& dir, bool probe_lock) {
     return c;
 }
 
+// Files that say nothing about a run on their own: the lock (left by any writer) and the scene
+// records, which may be the user's own scene kept in the folder. A replaced run keeps them too:
+// the new run overwrites the records, and removing the scene being run would lose it.
+bool is_bystander(const std::string& name) {
+    return name == lock_file || name == "scene.toml" || name == "overrides.txt";
+}
+
 void remove_files(const fs::path& dir, const std::vector<std::string>& names) {
     for (const auto& n : names) {
-        if (n == lock_file) continue;  // held by this very run
+        if (is_bystander(n)) continue;
         std::error_code ec;
         fs::remove(dir / n, ec);
         if (ec) throw IoError(fmt::format("{}: cannot remove the previous run's file: {}", (dir / n).string(), ec.message()));
@@ -171,6 +176,10 @@ std::string FolderContents::describe() const {
     return fmt::format("{} ({})", what, files);
 }
 
+bool FolderContents::holds_run() const {
+    return std::any_of(packlab_files.begin(), packlab_files.end(), [](const std::string& f) { return !is_bystander(f); });
+}
+
 FolderContents inspect_folder(const std::string& dir) { return inspect(dir, true); }
 
 std::vector<std::string> results_files(const std::string& dir) {
@@ -211,22 +220,18 @@ FolderLock::~FolderLock() {
     if (m_fd >= 0) ::close(m_fd);  // releases the lock; the file stays (removing it would race a new writer)
 }
 
-namespace {
-// Validates and creates the folder before the lock (which lives in it) is taken.
-std::string prepared(const std::string& dir, FolderMode mode) {
+RunFolder::RunFolder(const std::string& dir, FolderMode mode) : m_dir(dir) {
     require_folder_path(dir);
     std::error_code ec;
     if (mode == FolderMode::resume) {
         if (!fs::is_directory(dir, ec)) throw UserError(fmt::format("--resume {}: no such folder", dir));
     } else {
+        m_created = !fs::exists(dir, ec);
         create_folder(dir);
     }
-    return dir;
-}
-}  // namespace
-
-RunFolder::RunFolder(const std::string& dir, FolderMode mode)
-    : m_created(mode != FolderMode::resume && !fs::exists(dir)), m_dir(prepared(dir, mode)), m_lock(m_dir) {
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+        m_preexisting.insert(it->path().filename().string());
+    m_lock.emplace(m_dir);
     m_found = inspect(m_dir, false);
     // We hold the lock: a run.json still saying "running" is from a process that has ended.
     m_found.stale = m_found.state == "running";
@@ -242,6 +247,20 @@ RunFolder::RunFolder(const std::string& dir, FolderMode mode)
         m_found = FolderContents{};
         m_found.exists = true;
     }
+}
+
+bool RunFolder::discard() const {
+    const std::set<std::string> ours = {run_json_file, lock_file, "scene.toml", "overrides.txt"};
+    std::error_code ec;
+    // Only when the run wrote nothing else: a protocol that refused late keeps its traces whole.
+    for (fs::directory_iterator it(m_dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (!ours.count(name) && !m_preexisting.count(name)) return false;
+    }
+    for (const auto& name : ours)
+        if (name == run_json_file || !m_preexisting.count(name)) fs::remove(fs::path(m_dir) / name, ec);
+    if (m_created && fs::is_empty(m_dir, ec)) fs::remove(m_dir, ec);
+    return true;
 }
 
 void RunFolder::set_state(const std::string& state, const std::string& stage, const std::string& error) const {

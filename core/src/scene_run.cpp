@@ -37,19 +37,6 @@ std::string scene_definition(const std::string& normalised) {
     return nl == std::string::npos ? std::string() : normalised.substr(nl + 1);
 }
 
-// A fresh run's own traces (the scene records, run.json, the lock) when the protocol refused its
-// parameters: removed again, with the folder if the run made it, when the folder holds nothing else.
-bool discard_refused_run(const RunFolder& folder, bool created_dir) {
-    const std::vector<std::string> ours = {resume_scene_file, resume_overrides_file, run_json_file, lock_file};
-    std::error_code ec;
-    for (fs::directory_iterator it(folder.dir(), ec), end; !ec && it != end; it.increment(ec))
-        if (std::find(ours.begin(), ours.end(), it->path().filename().string()) == ours.end()) return false;
-    if (ec) return false;
-    for (const auto& name : ours) fs::remove(fs::path(folder.dir()) / name, ec);
-    if (created_dir) fs::remove(folder.dir(), ec);
-    return true;
-}
-
 // Runs the protocol; returns false when it stopped on request.
 bool run_protocol(const Scene& scene, const Registry& registry, const std::string& scene_path,
                   const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
@@ -156,6 +143,10 @@ SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const st
             } catch (const PlainJobStopped&) {
                 *hooks.log << "stopped on request: the plain job's packing was not written\n";
                 return stopped("protocol");
+            } catch (const UserError&) {
+                // Refused before it wrote anything (memory, placement): leave no trace either.
+                discarded = folder.discard();
+                throw;
             }
         } else {
             folder.set_state("running", stage);
@@ -164,7 +155,7 @@ SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const st
                     return stopped("protocol");
             } catch (const UserError&) {
                 // Bad parameters are refused before the protocol writes anything: leave no trace either.
-                if (!resume) discarded = discard_refused_run(folder, folder.created());
+                if (!resume) discarded = folder.discard();
                 throw;
             }
         }

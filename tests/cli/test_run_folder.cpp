@@ -378,3 +378,26 @@ TEST(RunFolder, AFailedWriteIsAnIoErrorWithTheSystemsReason) {
     EXPECT_NE(slurp(root / "e.txt").find("File too large"), std::string::npos) << slurp(root / "e.txt");
     EXPECT_EQ(state_of(out), "failed") << slurp(out / "run.json");
 }
+
+// A user's scene kept in the folder it runs into is no run: the run goes ahead. A run the
+// protocol refuses up front leaves that scene as it was and no trace of its own (run.json, the
+// lock file). Seen failing when the scene records counted as a run (exit 2 "holds a packlab run")
+// and when a refusal removed every recorded name (the user's scene.toml gone).
+TEST(RunFolder, TheUsersSceneInTheFolderIsNoRunAndARefusalKeepsIt) {
+    const fs::path root = fresh("own_scene");
+    const fs::path dir = root / "study";
+    fs::create_directories(dir);
+    const std::string scene = slurp(quick);
+    std::ofstream(dir / "scene.toml") << scene;
+    auto args = run_args(dir, {"--set", "protocol.n_void=100000000"});
+    args[1] = (dir / "scene.toml").string();
+    EXPECT_EQ(run_to_end(args, root), 2);
+    EXPECT_EQ(slurp(dir / "scene.toml"), scene);
+    EXPECT_FALSE(fs::exists(dir / "run.json"));
+    EXPECT_FALSE(fs::exists(dir / ".packlab.lock"));
+    args = run_args(dir);
+    args[1] = (dir / "scene.toml").string();
+    ASSERT_EQ(run_to_end(args, root), 0) << slurp(root / "stderr.txt");
+    EXPECT_EQ(slurp(dir / "scene.toml"), scene);
+    EXPECT_EQ(state_of(dir), "finished");
+}

@@ -4,6 +4,8 @@
 // CLI and the GUI: a fresh run refuses a folder that holds a packlab run unless it replaces it
 // (--force), which removes only the files packlab writes; --resume continues.
 #pragma once
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -21,11 +23,14 @@ enum class FolderMode {
 // What a folder holds, as far as packlab is concerned.
 struct FolderContents {
     bool exists = false;
-    std::vector<std::string> packlab_files;  // names (not paths) of the files packlab wrote, sorted
+    // Names (not paths) of the files packlab writes found there, sorted. The scene records
+    // (scene.toml, overrides.txt) are among them, but alone they are no run: a user may keep the
+    // scene in the folder it runs into.
+    std::vector<std::string> packlab_files;
     std::string state;                       // run.json's "state", or "" when there is none
     std::string stage;                       // run.json's "stage" ("protocol", "metrics"), or ""
     bool stale = false;  // state "running" but no process holds the lock: it died without saying so
-    bool holds_run() const { return !packlab_files.empty(); }
+    bool holds_run() const;
     // One phrase for messages: "a finished run (run.json, packing.packing, ...)".
     std::string describe() const;
 };
@@ -65,12 +70,18 @@ public:
     // Records the run's state in run.json, keeping every other key (a protocol's result among
     // them). `stage` says where a run stopped or failed; `error` why it failed.
     void set_state(const std::string& state, const std::string& stage = "", const std::string& error = "") const;
+    // A fresh run refused before it wrote its outputs (bad parameters, too little memory): removes
+    // the traces this run left (run.json, and the lock file and scene records when they were not
+    // there before) and the folder when the run made it and it is empty again. Does nothing, and
+    // returns false, when the run wrote anything else.
+    bool discard() const;
 
 private:
-    bool m_created;
+    bool m_created = false;
     std::string m_dir;
+    std::set<std::string> m_preexisting;  // every file name in the folder when it was opened
     FolderContents m_found;
-    FolderLock m_lock;
+    std::optional<FolderLock> m_lock;
 };
 
 // For `packlab analyze -o DIR`: creates `dir` if needed and refuses one that already holds
