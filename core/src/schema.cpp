@@ -2,6 +2,7 @@
 #include "packlab/schema.hpp"
 
 #include "packlab/error.hpp"
+#include "packlab/packing.hpp"  // printable_excerpt
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -391,7 +392,7 @@ ParamSet Schema::validate(const toml::table& table, const std::string& file, con
             std::vector<std::string> allowed;
             for (const Param& p : m_params) allowed.push_back(p.name);
             allowed.insert(allowed.end(), subtables.begin(), subtables.end());
-            report.fail(entry.line, fmt::format("unknown key '{}'; allowed: {}", name,
+            report.fail(entry.line, fmt::format("unknown key '{}'; allowed: {}", printable_excerpt(name),
                                                 allowed.empty() ? std::string("(none)") : join(allowed, ", ")));
         }
         result.set(name, convert(*param, *entry.node, report), true);

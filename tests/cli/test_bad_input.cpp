@@ -82,11 +82,12 @@ protected:
         return p;
     }
 
-    // `packlab ARGS` under a 3 GB address-space limit and a 60 s timeout (exit 124 if it hangs).
+    // `packlab ARGS` under a 3 GB address-space limit and a 60 s timeout (exit 124 if it hangs;
+    // SIGKILL 5 s later, since packlab takes timeout's SIGTERM as a stop request).
     RunResult run(const std::vector<std::string>& args, const std::string& shell_prefix = "") {
         std::string command = shell_quote(packlab_executable());
         for (const auto& a : args) command += " " + shell_quote(a);
-        return shell(shell_prefix + "ulimit -v 3000000; env -u DISPLAY timeout 60 " + command +
+        return shell(shell_prefix + "ulimit -v 3000000; env -u DISPLAY timeout -k 5 60 " + command +
                      " > " + shell_quote((dir_ / "out.txt").string()) + " 2> " +
                      shell_quote((dir_ / "err.txt").string()) + " < /dev/null");
     }

@@ -340,3 +340,11 @@ TEST(Schema, TypeNames) {
     EXPECT_EQ(to_string(ParamType::integer), "integer");
     EXPECT_EQ(to_string(ParamType::string_list), "string list");
 }
+
+// A key spelled with control characters (TOML escapes allow them) is quoted as a clean excerpt:
+// raw, they reached the terminal and a NUL cut the message short.
+TEST(Schema, UnknownKeyWithControlCharactersIsEscaped) {
+    EXPECT_EQ(error_of("\"k\\u0000\\u001b\" = 1\n").rfind("scene.toml:1: [damping] unknown key 'k\\x00\\x1B'; allowed: ", 0),
+              0u)
+        << error_of("\"k\\u0000\\u001b\" = 1\n");
+}
