@@ -308,7 +308,7 @@ TEST_F(BadInput, BinaryBytesInAPackingAreEscapedInTheMessage) {
 
 // Disabled until headless/main.cpp's analyze_command passes the packing's path to run_metrics
 // (its fourth argument, `source`); run_metrics prefixes it to every message.
-TEST_F(BadInput, DISABLED_MetricRefusalsNameThePackingFile) {
+TEST_F(BadInput, MetricRefusalsNameThePackingFile) {
     const fs::path one = write("one.packing", "# packlab packing 1\nbox_edge 10\nspecies 1 a\nparticles 1\n1 0 2 2 2 1\n");
     const RunResult r = run({"analyze", one.string(), "--metric", "density_fluctuation", "-o", out_dir().string()});
     expect_refused(r, {one.string() + ": metric density_fluctuation:", "need at least 2"});

@@ -401,3 +401,29 @@ TEST(RunFolder, TheUsersSceneInTheFolderIsNoRunAndARefusalKeepsIt) {
     EXPECT_EQ(slurp(dir / "scene.toml"), scene);
     EXPECT_EQ(state_of(dir), "finished");
 }
+
+// A run stopped during the placement has written only its records (scene.toml, overrides.txt,
+// run.json "stopped") and no checkpoint. The program's hint says `--resume DIR`, so that must
+// work: it starts from the placement and gives the uninterrupted run's packing (before: exit 2
+// "no checkpoint to resume from"). The folder is made as the stop leaves it (a real stop in the
+// placement needs millions of particles, whose resumed run would take minutes).
+TEST(RunFolder, AResumeOfARunStoppedInThePlacementStartsFromThePlacement) {
+    const fs::path root = fresh("placement");
+    ASSERT_EQ(run_to_end(run_args(root / "whole"), root), 0) << slurp(root / "stderr.txt");
+    const fs::path out = root / "stopped";
+    fs::create_directories(out);
+    fs::copy_file(root / "whole" / "scene.toml", out / "scene.toml");
+    fs::copy_file(root / "whole" / "overrides.txt", out / "overrides.txt");
+    std::ofstream(out / "run.json") << "{\n  \"state\": \"stopped\",\n  \"stage\": \"protocol\"\n}\n";
+    ASSERT_EQ(run_packlab("run --resume " + shell_quote(out.string()), root), 0) << slurp(root / "stderr.txt");
+    EXPECT_NE(slurp(root / "stdout.txt").find("starting from the placement"), std::string::npos) << slurp(root / "stdout.txt");
+    EXPECT_EQ(slurp(out / "packing.packing"), slurp(root / "whole" / "packing.packing"));
+    EXPECT_EQ(state_of(out), "finished");
+    // With a history but no checkpoint, stages were done and are lost: that is refused, not redone.
+    const fs::path lost = root / "lost";
+    fs::create_directories(lost);
+    for (const char* f : {"scene.toml", "overrides.txt", "history.csv"}) fs::copy_file(root / "whole" / f, lost / f);
+    std::ofstream(lost / "run.json") << "{\"state\": \"stopped\", \"stage\": \"protocol\"}\n";
+    EXPECT_EQ(run_packlab("run --resume " + shell_quote(lost.string()), root), 2);
+    EXPECT_NE(slurp(root / "stderr.txt").find("no checkpoint"), std::string::npos) << slurp(root / "stderr.txt");
+}

@@ -199,7 +199,8 @@ TEST(Vem, BadParametersAreClearErrorsAndUnreachableTargetsAWarning) {
         return s;
     };
     expect_refused(dir, replace(small_scene(), "volume_fraction = 0.4", "volume_fraction = 0.75"), "volume_fraction");
-    expect_refused(dir, replace(small_scene(), "n_void = 150", "n_void = 0"), "n_void = 0");
+    expect_refused(dir, replace(small_scene(), "n_void = 150", "n_void = 0"),
+                   "'n_void' = 0 is out of range: allowed n_void >= 1");
     // A target the structure cannot reach in the cycles allowed: a warning in run.json, no hang.
     const Outcome o = run_scene(temp_dir("unreachable"), small_scene("target_cn = 11.5\nmax_cycles = 3\n"));
     EXPECT_NE(o.run_json.find("\"target_reached\": false"), std::string::npos);

@@ -257,7 +257,16 @@ void Vem::run(ProtocolContext& ctx) {
     const std::string identity = run_identity(scene, ctx.registry);
     progress.scene = identity;
     progress.history_csv = history_header;
-    if (!ctx.resume_dir.empty()) {
+    const std::function<bool()> stop_now = [&] { return ctx.stop_requested && ctx.stop_requested->load(); };
+    // A run stopped during the placement has neither a checkpoint nor a history: nothing was done,
+    // so its resume is a start from the placement (the program's hint tells the user to resume).
+    std::error_code exists_ec;
+    const bool nothing_done = !fs::exists(checkpoint_path, exists_ec) &&
+                              !fs::exists(fs::path(ctx.out_dir) / "history.csv", exists_ec);
+    const bool fresh_start = ctx.resume_dir.empty() || nothing_done;
+    if (!ctx.resume_dir.empty() && nothing_done)
+        log << "no checkpoint and no history: the run stopped before its first stage; starting from the placement\n";
+    if (!fresh_start) {
         progress = load_checkpoint(checkpoint_path);
         if (progress.scene != identity)
             throw UserError(fmt::format("{}: the checkpoint belongs to another scene (the scene or --set values "
@@ -293,7 +302,7 @@ void Vem::run(ProtocolContext& ctx) {
                                   {{structural, v.n_structural, r0, sphere_mass(r0, config.species[0].density)},
                                    {void_species, v.n_void, v.initial_void_radius,
                                     sphere_mass(v.initial_void_radius, config.species[1].density)}},
-                                  rng, 100000, [&] { return ctx.stop_requested && ctx.stop_requested->load(); });
+                                  rng, 100000, stop_now);
         } catch (const UserError& e) {
             throw UserError(fmt::format("{}: VEM placement: {}; {}", scene.path, e.what(), placement_hint));
         }
@@ -307,7 +316,7 @@ void Vem::run(ProtocolContext& ctx) {
     std::error_code ec;
     fs::create_directories(ctx.out_dir, ec);
     if (ec) throw UserError(fmt::format("{}: cannot create the output folder: {}", ctx.out_dir, ec.message()));
-    if (ctx.resume_dir.empty()) {
+    if (fresh_start) {
         log << fmt::format("VEM: N_S = {}, N_V = {}, Phi_S = {}, box edge {} r_S ({} m), target CN {:.4g}\n",
                            v.n_structural, v.n_void, v.volume_fraction, config.box_edge, config.box_edge * u.length(),
                            v.target_cn);
@@ -341,7 +350,6 @@ void Vem::run(ProtocolContext& ctx) {
         if (ctx.terminal) std::cerr << "\r\033[K" << line << std::flush;
         else std::cerr << line << "\n";
     };
-    const std::function<bool()> stop_now = [&] { return ctx.stop_requested && ctx.stop_requested->load(); };
     auto interrupted = [&](const std::string& where) {
         if (ctx.terminal) std::cerr << "\n";
         log << fmt::format("interrupted {}: the checkpoint is complete; continue with: packlab run --resume {}\n",
@@ -365,7 +373,7 @@ void Vem::run(ProtocolContext& ctx) {
                                         {v.density_s, v.density_v});
         ctx.on_snapshot(shot);
     };
-    if (ctx.resume_dir.empty()) {
+    if (fresh_start) {
         // A checkpoint of the placement, so that a stop during the first blow-up step can resume.
         checkpoint(*engine);
         snapshot("placement", 0);
