@@ -267,7 +267,7 @@ int analyze_command(const std::string& packing_path, const std::vector<std::stri
     if (requests.empty()) throw packlab::UserError("analyze: no metric plugins are loaded");
     const packlab::Packing packing = packlab::read_packing(packing_path, box);
     // Everything is computed before the output folder is touched.
-    const auto results = packlab::run_metrics(registry, packing, requests);
+    const auto results = packlab::run_metrics(registry, packing, requests, packing_path);
     packlab::prepare_results_folder(out_dir, force);
     const packlab::FolderLock lock(out_dir);
     const std::string provenance = fmt::format("{{\"packlab_version\": {}, \"packing\": {}, \"particles\": {}}}",
