@@ -19,6 +19,7 @@
 #include <QTest>
 #include <vtkGenericOpenGLRenderWindow.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -482,15 +483,36 @@ private slots:
         QVERIFY(!QFile::exists(png + ".tmp.png"));
     }
 
-    // Colour by a per-particle value: the colour bar's map replaces the species colours.
+    // Colour by a per-particle value: the colour bar's map replaces the species colours, and the
+    // particles show the map's colours of their own contact numbers.
     void colours_by_coordination() {
-        auto w = window_with(m_packing_a);
+        // Species S grown by 25 % from a non-overlapping packing: contact numbers from 0 to several.
+        Packing p = two_species_packing(300, 300, 11);
+        for (auto& q : p.particles)
+            if (q.species == 0) q.radius *= 1.25;
+        const std::string path = write_packing_file(m_dir, "touching.packing", p);
+        auto w = window_with(path);
         w->show_tab("3D");
         w->set_color_by("coordination");
         QTest::qWait(50);
         QVERIFY(w->current_document()->values.count("coordination"));
+        std::vector<double> cn = w->current_document()->values.at("coordination");
+        QCOMPARE(cn.size(), std::size_t(600));
+        std::sort(cn.begin(), cn.end());
+        const double lo = cn.front(), hi = cn.back();
+        QVERIFY2(hi - lo >= 3, "the test packing should have a spread of contact numbers");
         const QImage img = w->view3d()->canvas()->snapshot();
         QVERIFY(fraction_like(img, render::palette_color(1)) < 0.001);  // no species orange left
+        // Left of the colour bar (which holds every colour of the map, view3d.cpp puts it at x >=
+        // 0.84 of the width): the colours of the 10th and 90th percentile contact numbers, viridis
+        // (the default map) at (z - lo) / (hi - lo), are both drawn on the particles.
+        const QImage particles = img.copy(0, 0, img.width() * 80 / 100, img.height());
+        for (double q : {0.1, 0.9}) {
+            const double z = cn[static_cast<std::size_t>(q * static_cast<double>(cn.size() - 1))];
+            const render::Rgb c = render::colormap_color("viridis", (z - lo) / (hi - lo));
+            const double f = fraction_like(particles, c);
+            QVERIFY2(f > 0.002, qPrintable(QString("contact number %1: colour share %2").arg(z).arg(f)));
+        }
     }
 
     // A metric plugin on PACKLAB_PLUGIN_PATH shows up and computes, with no change to the GUI.
