@@ -24,6 +24,16 @@ if(PACKLAB_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# ASan + UBSan for everything built here (libraries, executables, tests, the dlopen'ed plugins),
+# compile and link flags both; any UBSan report ends the process. scripts/sanitize.sh runs it.
+# The GUI is left out of this build (Qt and VTK's GUI stack add nothing the sanitized labels run).
+option(PACKLAB_SANITIZE "Build with -fsanitize=address,undefined (scripts/sanitize.sh)" OFF)
+if(PACKLAB_SANITIZE)
+  set(PACKLAB_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${PACKLAB_SANITIZE_FLAGS})
+  add_link_options(${PACKLAB_SANITIZE_FLAGS})
+endif()
+
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(fmt REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -43,7 +53,9 @@ add_subdirectory(core)
 add_subdirectory(core/render)
 add_subdirectory(headless)
 add_subdirectory(plugins)
-add_subdirectory(gui)
+if(NOT PACKLAB_SANITIZE)
+  add_subdirectory(gui)
+endif()
 
 # packlabConfig.cmake: find_package(packlab) for third-party plugins (plugins/examples/).
 include(CMakePackageConfigHelpers)
