@@ -19,6 +19,7 @@ add_library(packlab_core SHARED
   src/result_io.cpp
   src/analysis.cpp
   src/plugin_loader.cpp
+  src/least_squares.cpp
 )
 target_include_directories(packlab_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -31,6 +32,10 @@ target_link_libraries(packlab_core PRIVATE ${CMAKE_DL_LIBS})
 # run.json is patched (its state) with every other key kept: a JSON parser, header-only, private.
 find_package(nlohmann_json REQUIRED)
 target_link_libraries(packlab_core PRIVATE nlohmann_json::nlohmann_json)
+# Nonlinear least squares (src/least_squares.cpp: the metrics' and the study's fits): GSL, private
+# (no GSL type in a core header).
+find_package(GSL REQUIRED)
+target_link_libraries(packlab_core PRIVATE GSL::gsl)
 # Where the loader looks by default (see default_plugin_dir() in src/plugin_loader.cpp): the
 # build's plugin folder when this is the build tree's library, else <libdir>/packlab/plugins
 # beside the installed library.
