@@ -11,6 +11,8 @@ add_library(packlab_core SHARED
   src/simulation.cpp
   src/scene_run.cpp
   src/run_folder.cpp
+  src/study.cpp
+  src/study_results.cpp
   src/registry.cpp
   src/coordination.cpp
   src/version.cpp

@@ -27,6 +27,7 @@
 #include "packlab/scene.hpp"
 #include "packlab/scene_run.hpp"
 #include "packlab/simulation.hpp"
+#include "study_command.hpp"
 #ifdef PACKLAB_HAVE_RENDER
 #include "render_command.hpp"
 #include "report.hpp"
@@ -393,6 +394,9 @@ int main(int argc, char** argv) {
     describe->add_option("kind", describe_kind, "protocol, metric or scene")->required();
     describe->add_option("name", describe_name, "the component's name, or the scene section (e.g. damping)")->required();
 
+    packlab::headless::StudyArgs study_args;
+    CLI::App* study = packlab::headless::add_study_command(app, study_args);
+
 #ifdef PACKLAB_HAVE_RENDER
     packlab::headless::RenderArgs render_args;
     CLI::App* render = packlab::headless::add_render_command(app, render_args);
@@ -409,6 +413,11 @@ int main(int argc, char** argv) {
         if (*list) return list_command(plugin_files);
         if (*analyze) return analyze_command(analyze_packing, analyze_metrics, analyze_box, analyze_out, analyze_force, plugin_files);
         if (*describe) return describe_command(describe_kind, describe_name, plugin_files);
+        if (*study) {
+            g_stop_requested.store(false);
+            StopSignals signals;
+            return packlab::headless::study_command(study_args, plugin_files, g_stop_requested);
+        }
 #ifdef PACKLAB_HAVE_RENDER
         if (*render) return packlab::headless::render_command(*render, render_args);
 #endif

@@ -114,3 +114,7 @@ add_dependencies(test_checkpoint_fuzz packlab vem)
 # Bad input that used to crash, hang or lie (issue 11): the real binary with the real plugins.
 packlab_add_test(test_bad_input cli)
 add_dependencies(test_bad_input packlab vem coordination density_fluctuation)
+# The study command (issue 12): study files and aggregates (unit), the real binary (cli).
+packlab_add_test(test_study unit)
+packlab_add_test(test_study_cli cli)
+add_dependencies(test_study_cli packlab vem pore_size density_fluctuation voronoi coordination)

@@ -1,0 +1,62 @@
+// A study: one base scene run over the product of swept values and seeds (the paper's Table 2
+// and 3 are studies over N_V and Phi_S). This file reads and expands a study file; running it is
+// the front end's (`packlab study`), aggregating its runs is study_results.hpp's.
+//
+//   [study]
+//   name = "paper"
+//   scene = "../scenes/paper/base.toml"   # relative to the study file
+//   seeds = [1, 2, 3]
+//   [sweep]
+//   "protocol.n_void" = [1000, 2000]
+//   "protocol.volume_fraction" = [0.40, 0.45]
+//   [[sweep.except]]                      # points of the product to skip
+//   "protocol.volume_fraction" = 0.45
+//   "protocol.n_void" = 2000
+//   [[points]]                            # explicit points, besides (or instead of) the product
+//   "protocol.n_void" = 500
+//   "protocol.volume_fraction" = 0.60
+#pragma once
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "packlab/registry.hpp"
+
+namespace packlab {
+
+struct StudyPoint {
+    // The point's values, "section.key" and the value as a TOML literal, in the study file's order.
+    std::vector<std::pair<std::string, std::string>> values;
+    std::string label;  // for folder names: "n_void=1000_volume_fraction=0.4"
+};
+
+struct StudyRun {
+    std::size_t point = 0;     // index into Study::points
+    std::int64_t seed = 0;
+    std::string folder;        // relative to the study's folder: "runs/<label>-s<seed>"
+    std::vector<std::string> overrides;  // --set values: the point's, then the seed's
+};
+
+struct Study {
+    std::string path;        // the study file
+    std::string name;
+    std::string scene_path;  // the base scene, resolved against the study file's folder
+    std::vector<std::int64_t> seeds;
+    std::vector<std::string> keys;  // every swept key, in order of first appearance
+    std::vector<StudyPoint> points;
+    // The seed keys set on every run: "scene.seed" always, "protocol.seed" when the scene's
+    // protocol has one (the VEM's placement seed), so that each seed is a new realisation.
+    std::vector<std::string> seed_keys = {"scene.seed"};
+
+    std::vector<StudyRun> runs() const;  // points x seeds, point-major
+};
+
+// Reads and expands `path`. Structure errors (unknown keys, wrong types, an empty sweep, a
+// missing scene) are UserErrors naming the file and line. With `registry`, every run's scene is
+// then loaded with its overrides, so that a bad key or value is refused, naming the study file's
+// line, before anything runs.
+// `scene_path`, when given, replaces the file's [study] scene (a study folder's recorded copy).
+Study load_study(const std::string& path, const Registry* registry, const std::string& scene_path = "");
+
+}  // namespace packlab

@@ -1,0 +1,41 @@
+// A study's numbers: each finished run's scalars, their mean, standard deviation and count per
+// point over the seeds, and study.json (docs/results.md names its stable keys).
+#pragma once
+#include <cstddef>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "packlab/study.hpp"
+
+namespace packlab {
+
+struct Aggregate {
+    double mean = 0;
+    double sd = 0;   // the sample standard deviation (n - 1 in the denominator); 0 when n == 1
+    std::size_t n = 0;
+};
+
+// mean, sd and n of `values`; n == 0 gives {0, 0, 0}. NumericalError for a non-finite value.
+Aggregate aggregate(const std::vector<double>& values);
+
+// Every scalar of a finished run folder, by stable name: each results.json scalar as
+// "METRIC.NAME" (e.g. "pore_size.a"), and the protocol's numeric result and timings from
+// run.json as "PROTOCOL.NAME" (e.g. "vem.cn", "vem.wall_s"). UserError for an unreadable file.
+std::map<std::string, double> run_scalars(const std::string& run_dir);
+
+struct PointSummary {
+    std::size_t point = 0;                  // index into Study::points
+    std::vector<std::string> runs;          // the finished runs aggregated (folders, relative)
+    std::vector<std::string> unfinished;    // the point's other runs (stopped, failed, missing)
+    std::map<std::string, Aggregate> values;
+};
+
+// One summary per point, from the run folders under `dir` (the study's output folder).
+std::vector<PointSummary> summarise_study(const Study& study, const std::string& dir);
+
+// study.json: {"study", "scene", "seeds", "keys", "points": [{"set", "runs", "unfinished", "n",
+// "mean", "sd"}], "fits": FITS}. `fits_json` is a JSON object's text ("{}" when there are none).
+std::string study_json(const Study& study, const std::vector<PointSummary>& points, const std::string& fits_json);
+
+}  // namespace packlab

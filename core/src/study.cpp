@@ -1,0 +1,277 @@
+#include "packlab/study.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "packlab/error.hpp"
+#include "packlab/packing.hpp"
+#include "packlab/scene.hpp"
+
+namespace fs = std::filesystem;
+
+namespace packlab {
+
+namespace {
+
+int line_of(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
+
+// A scalar as the TOML literal `--set` takes: 1000, 0.4, "text", true.
+std::string literal(const toml::node& node, const std::string& where) {
+    if (!node.is_value() || node.is_date() || node.is_time() || node.is_date_time())
+        throw UserError(fmt::format("{}: expected a number, a string or a boolean", where));
+    // Numbers in their shortest exact form (0.4, not toml++'s 0.40000000000000002): they name folders.
+    if (const auto* f = node.as_floating_point()) return fmt::format("{}", f->get());
+    if (const auto* i = node.as_integer()) return fmt::format("{}", i->get());
+    std::ostringstream s;
+    node.visit([&](const auto& v) { s << v; });
+    return s.str();
+}
+
+// For folder names: the key's last part and the value, with nothing a path cannot hold.
+std::string label_of(const std::vector<std::pair<std::string, std::string>>& values) {
+    std::string label;
+    for (const auto& [key, value] : values) {
+        const auto dot = key.rfind('.');
+        std::string part = (dot == std::string::npos ? key : key.substr(dot + 1)) + "=" + value;
+        for (char& c : part)
+            if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_' || c == '=' || c == '+'))
+                c = '-';
+        label += (label.empty() ? "" : "_") + part;
+    }
+    return label.empty() ? "base" : label;
+}
+
+struct Located {
+    std::string key, value;
+    int line = 0;
+};
+
+// A table of "section.key" = value, as in [[sweep.except]] and [[points]].
+std::vector<Located> assignments(const toml::table& t, const std::string& path, const std::string& what) {
+    std::vector<Located> out;
+    std::vector<std::pair<std::string, const toml::node*>> entries;  // in the file's order
+    for (const auto& [k, node] : t) entries.emplace_back(std::string(k.str()), &node);
+    std::stable_sort(entries.begin(), entries.end(),
+                     [](const auto& x, const auto& y) { return line_of(*x.second) < line_of(*y.second); });
+    for (const auto& [key, node_ptr] : entries) {
+        const toml::node& node = *node_ptr;
+        if (key.find('.') == std::string::npos)
+            throw UserError(fmt::format("{}:{}: {} key '{}' must name a scene value as \"section.key\", e.g. "
+                                        "\"protocol.n_void\" (quoted)", path, line_of(node), what, key));
+        out.push_back({key, literal(node, fmt::format("{}:{}: {} '{}'", path, line_of(node), what, key)), line_of(node)});
+    }
+    return out;
+}
+
+void refuse_unknown(const toml::table& t, const std::set<std::string>& allowed, const std::string& path,
+                    const std::string& where) {
+    for (const auto& [k, node] : t)
+        if (!allowed.count(std::string(k.str()))) {
+            std::string list;
+            for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+            throw UserError(fmt::format("{}:{}: unknown key '{}' in {}; allowed: {}", path, line_of(node),
+                                        printable_excerpt(k.str()), where, list));
+        }
+}
+
+}  // namespace
+
+std::vector<StudyRun> Study::runs() const {
+    std::vector<StudyRun> out;
+    for (std::size_t p = 0; p < points.size(); ++p)
+        for (const auto seed : seeds) {
+            StudyRun r;
+            r.point = p;
+            r.seed = seed;
+            r.folder = fmt::format("runs/{}-s{}", points[p].label, seed);
+            for (const auto& [key, value] : points[p].values) r.overrides.push_back(key + "=" + value);
+            for (const auto& key : seed_keys) r.overrides.push_back(fmt::format("{}={}", key, seed));
+            out.push_back(std::move(r));
+        }
+    return out;
+}
+
+Study load_study(const std::string& path, const Registry* registry, const std::string& scene_path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec))
+        throw UserError(fmt::format("{}: is a folder, not a study file{}", path,
+                                    fs::is_regular_file(fs::path(path) / "study.toml", ec)
+                                        ? fmt::format(" (it holds a study: to continue it, packlab study --resume {})", path)
+                                        : std::string()));
+    toml::table root;
+    try {
+        root = toml::parse_file(path);
+    } catch (const toml::parse_error& e) {
+        if (!fs::exists(path, ec)) throw UserError(fmt::format("{}: no such study file", path));
+        throw UserError(fmt::format("{}:{}:{}: not valid TOML: {}", path, e.source().begin.line,
+                                    e.source().begin.column, e.description()));
+    }
+    refuse_unknown(root, {"study", "sweep", "points"}, path, "the study file");
+    const toml::table* head = root["study"].as_table();
+    if (!head) throw UserError(fmt::format("{}: needs a [study] table with scene = \"...\" and seeds = [...]", path));
+    refuse_unknown(*head, {"name", "scene", "seeds"}, path, "[study]");
+
+    Study study;
+    study.path = path;
+    study.name = head->get("name") ? head->get("name")->value_or(std::string()) : fs::path(path).stem().string();
+    if (study.name.empty())
+        throw UserError(fmt::format("{}:{}: [study] name must be a non-empty string", path, line_of(*head->get("name"))));
+    const toml::node* scene = head->get("scene");
+    if (!scene || !scene->is_string())
+        throw UserError(fmt::format("{}:{}: [study] needs scene = \"...\": the base scene, relative to the study file",
+                                    path, line_of(*head)));
+    study.scene_path = !scene_path.empty()
+                           ? scene_path
+                           : (fs::path(path).parent_path() / scene->as_string()->get()).lexically_normal().string();
+    if (!fs::is_regular_file(study.scene_path, ec))
+        throw UserError(fmt::format("{}:{}: [study] scene: {} is not a file", path, line_of(*scene), study.scene_path));
+    const toml::node* seeds = head->get("seeds");
+    const toml::array* seed_list = seeds ? seeds->as_array() : nullptr;
+    if (!seed_list || seed_list->empty())
+        throw UserError(fmt::format("{}:{}: [study] needs seeds = [1, 2, ...] (one run per seed and point)", path,
+                                    line_of(seeds ? *seeds : static_cast<const toml::node&>(*head))));
+    for (const auto& s : *seed_list) {
+        const auto v = s.value<std::int64_t>();
+        if (!s.is_integer() || !v || *v < 0)
+            throw UserError(fmt::format("{}:{}: [study] seeds must be integers >= 0", path, line_of(s)));
+        if (std::find(study.seeds.begin(), study.seeds.end(), *v) != study.seeds.end())
+            throw UserError(fmt::format("{}:{}: [study] seed {} appears twice", path, line_of(s), *v));
+        study.seeds.push_back(*v);
+    }
+
+    std::map<std::string, int> line_of_key;  // where each key was given, for the messages
+    auto note_key = [&](const std::string& key, int line) {
+        if (std::find(study.keys.begin(), study.keys.end(), key) == study.keys.end()) study.keys.push_back(key);
+        line_of_key.emplace(key, line);
+    };
+    std::vector<std::pair<std::vector<std::pair<std::string, std::string>>, int>> points;  // values, line
+
+    if (const toml::node* sweep_node = root.get("sweep")) {
+        const toml::table* sweep = sweep_node->as_table();
+        if (!sweep) throw UserError(fmt::format("{}:{}: [sweep] must be a table", path, line_of(*sweep_node)));
+        std::vector<std::pair<std::string, std::vector<std::string>>> axes;
+        std::vector<std::vector<Located>> excepts;
+        // In the file's order (toml++ iterates a table sorted by key): the first key varies slowest.
+        std::vector<std::pair<std::string, const toml::node*>> entries;
+        for (const auto& [k, node] : *sweep) entries.emplace_back(std::string(k.str()), &node);
+        std::stable_sort(entries.begin(), entries.end(),
+                         [](const auto& x, const auto& y) { return line_of(*x.second) < line_of(*y.second); });
+        for (const auto& [key, node_ptr] : entries) {
+            const toml::node& node = *node_ptr;
+            if (key == "except") {
+                const toml::array* list = node.as_array();
+                if (!list || !list->is_array_of_tables())
+                    throw UserError(fmt::format("{}:{}: sweep.except must be written as [[sweep.except]] tables", path,
+                                                line_of(node)));
+                for (const auto& t : *list) excepts.push_back(assignments(*t.as_table(), path, "[[sweep.except]]"));
+                continue;
+            }
+            if (key.find('.') == std::string::npos)
+                throw UserError(fmt::format("{}:{}: [sweep] key '{}' must name a scene value as \"section.key\", e.g. "
+                                            "\"protocol.n_void\" (quoted)", path, line_of(node), printable_excerpt(key)));
+            const toml::array* values = node.as_array();
+            if (!values || values->empty())
+                throw UserError(fmt::format("{}:{}: [sweep] \"{}\" must be a non-empty list of values", path,
+                                            line_of(node), key));
+            std::vector<std::string> literals;
+            for (const auto& v : *values) {
+                std::string l = literal(v, fmt::format("{}:{}: [sweep] \"{}\"", path, line_of(v), key));
+                if (std::find(literals.begin(), literals.end(), l) != literals.end())
+                    throw UserError(fmt::format("{}:{}: [sweep] \"{}\" lists {} twice", path, line_of(v), key, l));
+                literals.push_back(std::move(l));
+            }
+            note_key(key, line_of(node));
+            axes.emplace_back(key, std::move(literals));
+        }
+        for (const auto& e : excepts)
+            for (const auto& a : e)
+                if (std::none_of(axes.begin(), axes.end(), [&](const auto& axis) { return axis.first == a.key; }))
+                    throw UserError(fmt::format("{}:{}: [[sweep.except]] key '{}' is not swept", path, a.line, a.key));
+        // The product, the first key varying slowest.
+        if (!axes.empty()) {
+            std::vector<std::size_t> at(axes.size(), 0);
+            while (true) {
+                std::vector<std::pair<std::string, std::string>> values;
+                for (std::size_t k = 0; k < axes.size(); ++k) values.emplace_back(axes[k].first, axes[k].second[at[k]]);
+                const bool skipped = std::any_of(excepts.begin(), excepts.end(), [&](const std::vector<Located>& e) {
+                    return std::all_of(e.begin(), e.end(), [&](const Located& a) {
+                        return std::find(values.begin(), values.end(), std::make_pair(a.key, a.value)) != values.end();
+                    });
+                });
+                if (!skipped) points.emplace_back(std::move(values), line_of(*sweep_node));
+                std::size_t k = axes.size();
+                while (k > 0 && ++at[k - 1] == axes[k - 1].second.size()) at[--k] = 0;
+                if (k == 0) break;
+            }
+        }
+    }
+    if (const toml::node* list_node = root.get("points")) {
+        const toml::array* list = list_node->as_array();
+        if (!list || !list->is_array_of_tables())
+            throw UserError(fmt::format("{}:{}: points must be written as [[points]] tables", path, line_of(*list_node)));
+        for (const auto& t : *list) {
+            std::vector<std::pair<std::string, std::string>> values;
+            for (const auto& a : assignments(*t.as_table(), path, "[[points]]")) {
+                note_key(a.key, a.line);
+                values.emplace_back(a.key, a.value);
+            }
+            points.emplace_back(std::move(values), line_of(t));
+        }
+    }
+    if (points.empty())
+        throw UserError(fmt::format("{}: the study has no points: give a [sweep] of \"section.key\" = [values] or "
+                                    "[[points]] tables (every point of the product may have been skipped by "
+                                    "[[sweep.except]])", path));
+    // Folder names carry only the keys whose value differs between points: a key swept over one
+    // value is the same for every run and would only lengthen every name.
+    std::set<std::string> varying;
+    for (const auto& key : study.keys) {
+        std::set<std::string> seen;
+        for (const auto& pt : points) {
+            const auto it = std::find_if(pt.first.begin(), pt.first.end(), [&](const auto& kv) { return kv.first == key; });
+            seen.insert(it == pt.first.end() ? std::string("(base)") : it->second);
+        }
+        if (seen.size() > 1) varying.insert(key);
+    }
+    for (auto& [values, line] : points) {
+        StudyPoint p;
+        p.values = std::move(values);
+        std::vector<std::pair<std::string, std::string>> named;
+        for (const auto& kv : p.values)
+            if (varying.count(kv.first)) named.push_back(kv);
+        p.label = label_of(named);
+        const bool twice = std::any_of(study.points.begin(), study.points.end(),
+                                       [&](const StudyPoint& q) { return q.label == p.label; });
+        if (twice) throw UserError(fmt::format("{}:{}: the point {} appears twice", path, line, p.label));
+        study.points.push_back(std::move(p));
+    }
+
+    if (registry) {
+        // The base scene decides the seed keys; then every run's scene is loaded as it will run.
+        const Scene base = load_scene(study.scene_path, {}, registry);
+        if (!base.protocol_name.empty())
+            if (const ComponentInfo* c = registry->find(ComponentKind::protocol, base.protocol_name))
+                if (c->schema.find("seed")) study.seed_keys.push_back("protocol.seed");
+        for (const auto& run : study.runs()) {
+            try {
+                load_scene(study.scene_path, run.overrides, registry);
+            } catch (const UserError& e) {
+                // Name the study's line of the first key the message mentions, else the point's.
+                int line = 0;
+                for (const auto& [key, value] : study.points[run.point].values)
+                    if (line == 0 && std::string(e.what()).find(key) != std::string::npos) line = line_of_key[key];
+                throw UserError(line > 0 ? fmt::format("{}:{}: {}", path, line, e.what())
+                                         : fmt::format("{}: point {}: {}", path, study.points[run.point].label, e.what()));
+            }
+        }
+    }
+    return study;
+}
+
+}  // namespace packlab

@@ -1,0 +1,28 @@
+// `packlab study STUDY.toml -o DIR` and `packlab study --resume DIR`: every run of a study as
+// an ordinary run folder under DIR/runs/, as many at once as the cores allow, resumable, then
+// the aggregates in DIR/study.json.
+#pragma once
+#include <atomic>
+#include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace packlab::headless {
+
+struct StudyArgs {
+    std::string study_path, out_dir, resume_dir;
+    int jobs = 0;         // runs at once; 0 = the cores / threads
+    int threads = 1;      // OpenMP threads per run
+    bool no_report = false;
+};
+
+CLI::App* add_study_command(CLI::App& app, StudyArgs& args);
+
+// `stop` is set by Ctrl-C / SIGTERM: the running runs are stopped (they keep their checkpoints)
+// and the study exits 130, resumable.
+int study_command(const StudyArgs& args, const std::vector<std::string>& plugin_files, const std::atomic<bool>& stop);
+
+}  // namespace packlab::headless

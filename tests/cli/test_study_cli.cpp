@@ -1,0 +1,110 @@
+// `packlab study` through the real binary and the real plugins: a small study of the quick
+// scene runs every point x seed into ordinary run folders and aggregates them; stopped part-way
+// it resumes with `packlab study --resume DIR` (the program's hint) without running finished
+// runs again; a finished study re-run does nothing; a bad key is refused before anything runs.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "../common/cli_harness.hpp"
+#include "../common/process_harness.hpp"
+
+namespace fs = std::filesystem;
+using packlab::testing::Background;
+using packlab::testing::run_packlab;
+using packlab::testing::shell_quote;
+using packlab::testing::slurp;
+
+namespace {
+
+const std::string quick = std::string(PACKLAB_SOURCE_DIR) + "/scenes/quick.toml";
+
+// 2 points x 2 seeds of the quick scene at 150 + 150 or 300 particles, about 2 s a run.
+std::string tiny_study(const std::string& extra_sweep = "") {
+    return "[study]\nname = \"tiny\"\nscene = \"" + quick + "\"\nseeds = [1, 2]\n[sweep]\n"
+           "\"protocol.n_void\" = [150, 300]\n\"protocol.n_structural\" = [150]\n"
+           "\"protocol.steps_per_cycle\" = [800]\n\"protocol.blowup_relax_steps\" = [400]\n" + extra_sweep;
+}
+
+int count_of(const std::string& text, const std::string& what) {
+    int n = 0;
+    for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+}
+
+}  // namespace
+
+TEST(StudyCli, AStoppedStudyResumesWithoutRerunningFinishedRunsAndAggregates) {
+    const fs::path root = packlab::testing::fresh_dir("study_cli", "resume");
+    std::ofstream(root / "tiny.toml") << tiny_study();
+    const fs::path out = root / "out";
+    {
+        Background p({"study", (root / "tiny.toml").string(), "-o", out.string(), "--no-report"}, root / "a.out",
+                     root / "a.err");
+        ASSERT_TRUE(p.wait_for(root / "a.err", " 1 done")) << slurp(root / "a.err");
+        p.signal(SIGINT);
+        const auto e = p.wait();
+        ASSERT_FALSE(e.signalled);
+        EXPECT_EQ(e.code, 130) << slurp(root / "a.err");
+    }
+    EXPECT_NE(slurp(root / "a.err").find("continue with: packlab study --resume " + out.string()), std::string::npos)
+        << slurp(root / "a.err");
+    int finished_before = 0;
+    for (const auto& d : fs::directory_iterator(out / "runs"))
+        if (slurp(d.path() / "run.json").find("\"state\": \"finished\"") != std::string::npos) ++finished_before;
+    ASSERT_GE(finished_before, 1);
+    ASSERT_LT(finished_before, 4);
+    // Each run's log records every start of it ("threads:" opens every packlab run).
+    auto starts = [&] {
+        int n = 0;
+        for (const auto& f : fs::directory_iterator(out / "logs")) n += count_of(slurp(f.path()), "threads: ");
+        return n;
+    };
+    const int starts_before = starts();
+
+    ASSERT_EQ(run_packlab("study --resume " + shell_quote(out.string()) + " --no-report", root), 0)
+        << slurp(root / "stderr.txt");
+    EXPECT_NE(slurp(root / "stdout.txt").find(std::to_string(finished_before) + " finished before, " +
+                                              std::to_string(4 - finished_before) + " to run"),
+              std::string::npos)
+        << slurp(root / "stdout.txt");
+    // Only the unfinished runs started again.
+    EXPECT_EQ(starts() - starts_before, 4 - finished_before);
+    const std::string json = slurp(out / "study.json");
+    EXPECT_EQ(count_of(json, "\"n\": 2"), 2) << json;  // both points aggregated over both seeds
+    EXPECT_NE(json.find("\"protocol.n_void\": 150"), std::string::npos) << json;
+    EXPECT_NE(json.find("\"pore_size.a\""), std::string::npos);
+    EXPECT_NE(json.find("\"vem.cn\""), std::string::npos);
+    // Each run is an ordinary run folder: analyze takes its packing.
+    EXPECT_EQ(run_packlab("analyze " + shell_quote((out / "runs" / "n_void=150-s1" / "packing.packing").string()) +
+                              " --metric coordination -o " + shell_quote((root / "a").string()),
+                          root),
+              0)
+        << slurp(root / "stderr.txt");
+
+    // A finished study run again does nothing.
+    ASSERT_EQ(run_packlab("study --resume " + shell_quote(out.string()) + " --no-report", root), 0);
+    EXPECT_NE(slurp(root / "stdout.txt").find("4 finished before, 0 to run"), std::string::npos)
+        << slurp(root / "stdout.txt");
+    EXPECT_EQ(starts() - starts_before, 4 - finished_before);
+    // A new study into the same folder is refused, with the way on.
+    EXPECT_EQ(run_packlab("study " + shell_quote((root / "tiny.toml").string()) + " -o " + shell_quote(out.string()), root),
+              2);
+    EXPECT_NE(slurp(root / "stderr.txt").find("holds a study already"), std::string::npos) << slurp(root / "stderr.txt");
+}
+
+// A bad key or value is refused like --set, naming the study file's line, before anything runs.
+TEST(StudyCli, ABadSweepValueIsRefusedBeforeAnythingRuns) {
+    const fs::path root = packlab::testing::fresh_dir("study_cli", "bad");
+    std::ofstream(root / "bad.toml") << tiny_study("\"protocol.volume_fraction\" = [0.4, 0.9]\n");
+    EXPECT_EQ(run_packlab("study " + shell_quote((root / "bad.toml").string()) + " -o " + shell_quote((root / "out").string()),
+                          root),
+              2);
+    const std::string err = slurp(root / "stderr.txt");
+    EXPECT_NE(err.find("bad.toml:10: --set protocol.volume_fraction"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_FALSE(fs::exists(root / "out"));
+}
