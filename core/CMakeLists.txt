@@ -22,6 +22,7 @@ add_library(packlab_core SHARED
   src/analysis.cpp
   src/plugin_loader.cpp
   src/least_squares.cpp
+  src/study_fits.cpp
 )
 target_include_directories(packlab_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -118,3 +118,5 @@ add_dependencies(test_bad_input packlab vem coordination density_fluctuation)
 packlab_add_test(test_study unit)
 packlab_add_test(test_study_cli cli)
 add_dependencies(test_study_cli packlab vem pore_size density_fluctuation voronoi coordination)
+# The study's fits (issue 12): lines, the 1/k law of Fig. 6, Fig. 7's a extremes.
+packlab_add_test(test_study_fits unit)
