@@ -96,6 +96,7 @@ CLI::App* add_study_command(CLI::App& app, StudyArgs& args) {
     study->add_option("--threads", args.threads, "OpenMP threads per run (default 1: on 2 cores, 2 runs of 1 thread "
                                                  "beat 1 run of 2)");
     study->add_flag("--no-report", args.no_report, "no report per run (the data only)");
+    study->add_flag("--list", args.list_only, "validate the study and list its runs; run nothing, write nothing");
     return study;
 }
 
@@ -104,7 +105,7 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
     if (resuming && !a.study_path.empty())
         throw UserError("study: give a study file with -o DIR, or --resume DIR alone (it continues the study "
                         "recorded there)");
-    if (!resuming && (a.study_path.empty() || a.out_dir.empty()))
+    if (!resuming && (a.study_path.empty() || (a.out_dir.empty() && !a.list_only)))
         throw UserError("study: a study file and -o DIR are required (or --resume DIR)");
     if (resuming && !a.out_dir.empty() && fs::path(a.out_dir).lexically_normal() != fs::path(a.resume_dir).lexically_normal())
         throw UserError(fmt::format("study: -o {} and --resume {} differ: a resumed study writes into its folder",
@@ -128,6 +129,13 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
     } else {
         // Everything is validated before the folder is touched.
         study = load_study(a.study_path, &registry);
+        if (a.list_only) {
+            const auto runs = study.runs();
+            std::cout << fmt::format("study {}: {} points x {} seeds = {} runs of {}\n", study.name, study.points.size(),
+                                     study.seeds.size(), runs.size(), study.scene_path);
+            for (const auto& r : runs) std::cout << fmt::format("  {}  --set {}\n", r.folder, fmt::join(r.overrides, " --set "));
+            return 0;
+        }
         if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
             throw UserError(fmt::format("{}: is a file, not a folder; give a folder for the study", dir.string()));
         if (fs::is_regular_file(dir / study_file, ec))

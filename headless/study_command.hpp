@@ -17,6 +17,7 @@ struct StudyArgs {
     int jobs = 0;         // runs at once; 0 = the cores / threads
     int threads = 1;      // OpenMP threads per run
     bool no_report = false;
+    bool list_only = false;  // print the runs and exit: the study validated, nothing written
 };
 
 CLI::App* add_study_command(CLI::App& app, StudyArgs& args);

@@ -108,3 +108,17 @@ TEST(StudyCli, ABadSweepValueIsRefusedBeforeAnythingRuns) {
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
     EXPECT_FALSE(fs::exists(root / "out"));
 }
+
+// The studies shipped in studies/ validate (every run's scene loads with its values) and have the
+// paper's shape: Table 2's 7 points at Phi_S = 0.40 and Table 3's 12, times the seeds.
+TEST(StudyCli, TheShippedStudiesValidateWithThePapersShape) {
+    const fs::path root = packlab::testing::fresh_dir("study_cli", "shipped");
+    ASSERT_EQ(run_packlab("study " + std::string(PACKLAB_SOURCE_DIR) + "/studies/paper.toml --list", root), 0)
+        << slurp(root / "stderr.txt");
+    EXPECT_NE(slurp(root / "stdout.txt").find("19 points x 3 seeds = 57 runs"), std::string::npos) << slurp(root / "stdout.txt");
+    EXPECT_NE(slurp(root / "stdout.txt").find("runs/volume_fraction=0.6_n_void=16000-s3"), std::string::npos);
+    ASSERT_EQ(run_packlab("study " + std::string(PACKLAB_SOURCE_DIR) + "/studies/quick.toml --list", root), 0)
+        << slurp(root / "stderr.txt");
+    EXPECT_NE(slurp(root / "stdout.txt").find("19 points x 2 seeds = 38 runs"), std::string::npos) << slurp(root / "stdout.txt");
+    EXPECT_EQ(std::distance(fs::directory_iterator(root), fs::directory_iterator()), 2);  // only the two logs
+}
