@@ -240,14 +240,14 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
         if (seen.size() > 1) varying.insert(key);
     }
     for (auto& [values, line] : points) {
-        StudyPoint p;
+        SweepPoint p;
         p.values = std::move(values);
         std::vector<std::pair<std::string, std::string>> named;
         for (const auto& kv : p.values)
             if (varying.count(kv.first)) named.push_back(kv);
         p.label = label_of(named);
         const bool twice = std::any_of(study.points.begin(), study.points.end(),
-                                       [&](const StudyPoint& q) { return q.label == p.label; });
+                                       [&](const SweepPoint& q) { return q.label == p.label; });
         if (twice) throw UserError(fmt::format("{}:{}: the point {} appears twice", path, line, p.label));
         study.points.push_back(std::move(p));
     }

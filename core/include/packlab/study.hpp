@@ -25,7 +25,7 @@
 
 namespace packlab {
 
-struct StudyPoint {
+struct SweepPoint {
     // The point's values, "section.key" and the value as a TOML literal, in the study file's order.
     std::vector<std::pair<std::string, std::string>> values;
     std::string label;  // for folder names: "n_void=1000_volume_fraction=0.4"
@@ -44,7 +44,7 @@ struct Study {
     std::string scene_path;  // the base scene, resolved against the study file's folder
     std::vector<std::int64_t> seeds;
     std::vector<std::string> keys;  // every swept key, in order of first appearance
-    std::vector<StudyPoint> points;
+    std::vector<SweepPoint> points;
     // The seed keys set on every run: "scene.seed" always, "protocol.seed" when the scene's
     // protocol has one (the VEM's placement seed), so that each seed is a new realisation.
     std::vector<std::string> seed_keys = {"scene.seed"};
