@@ -3,10 +3,12 @@
 // standard errors with deterministic noise; one-seed points (sd 0, n 1) make a fit unweighted;
 // degenerate input throws NumericalError naming the fit.
 #include "packlab/error.hpp"
+#include "packlab/least_squares.hpp"
 #include "packlab/study_fits.hpp"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -186,6 +188,49 @@ TEST(FitLine, TwoPointsUnweightedHaveNoErrorsAndWeightedHaveTheirSigmas) {
     EXPECT_NEAR(*w.error_at(0.4), 0.015, 1e-12);
 }
 
+TEST(FitLine, AgreesWithTheCoreNonlinearLeastSquaresOnALine) {
+    // Two independent implementations of the same weighted fit: fit_line in closed form, and the
+    // GSL solver (packlab/least_squares.hpp) on the model p0 + p1 x with sigma = sd / sqrt(n).
+    // Both use the Birge-scaled covariance, so parameters and errors must agree to the solver's
+    // tolerance; the unweighted pair likewise. Noise 0.03 scatters the points beyond their sigmas
+    // (0.012 to 0.023: reduced chi^2 > 1, errors scaled up); noise 0.003 within them (reduced
+    // chi^2 < 1: the floor of 1 applies), so both branches of the scaling are compared.
+    for (const double noise : {0.03, 0.003}) {
+        SCOPED_TRACE(noise);
+        std::vector<StudyPoint> p;
+        std::vector<double> x, y, sigma;
+        for (std::size_t i = 0; i < 7; ++i) {
+            const double sd = 0.02 + 0.01 * double(i % 3);
+            p.push_back({0.1 * double(i), 1.0 - 0.7 * 0.1 * double(i) + noise * wiggle(i), sd, 3});
+            x.push_back(p.back().x);
+            y.push_back(p.back().mean);
+            sigma.push_back(sd / std::sqrt(3.0));
+        }
+        const Model model = [](double xv, const std::vector<double>& q) { return q[0] + q[1] * xv; };
+        const LineFit f = fit_line(p);
+        const LeastSquaresFit g = fit_least_squares("line", model, x, y, sigma, {0.0, 0.0});
+        ASSERT_TRUE(f.weighted && g.weighted && f.errors);
+        if (noise < 0.01) {
+            EXPECT_LT(f.chi2 / 5.0, 1.0);  // this data set exercises the floor
+        } else {
+            EXPECT_GT(f.chi2 / 5.0, 1.0);
+        }
+        EXPECT_NEAR(f.intercept, g.parameters[0], 1e-8);
+        EXPECT_NEAR(f.slope, g.parameters[1], 1e-8);
+        EXPECT_NEAR(f.errors->intercept, g.errors[0], 1e-6 * g.errors[0]);
+        EXPECT_NEAR(f.errors->slope, g.errors[1], 1e-6 * g.errors[1]);
+        EXPECT_NEAR(f.errors->covariance, g.covariance[1], 1e-6 * std::abs(g.covariance[1]));
+        EXPECT_NEAR(f.r2, g.r2, 1e-9);
+        for (StudyPoint& s : p) s.n = 1;
+        const LineFit fu = fit_line(p);
+        const LeastSquaresFit gu = fit_least_squares("line", model, x, y, {0.0, 0.0});
+        ASSERT_TRUE(!fu.weighted && !gu.weighted && fu.errors);
+        EXPECT_NEAR(fu.slope, gu.parameters[1], 1e-8);
+        EXPECT_NEAR(fu.errors->slope, gu.errors[1], 1e-6 * gu.errors[1]);
+        EXPECT_NEAR(fu.r2, gu.r2, 1e-9);
+    }
+}
+
 TEST(FitLine, DegenerateInputThrowsNamingTheFit) {
     expect_numerical_error([] { fit_line({}); }, "fit_line");
     expect_numerical_error([] { fit_line({{1, 2, 0, 1}}); }, "fit_line");
@@ -237,6 +282,30 @@ TEST(FitInverseKLaw, NoisyUnweightedCoversTheTruth) {
     EXPECT_LT(std::abs(f.beta - kBeta), kSigmas * f.beta_error);
     EXPECT_LT(f.beta, 0.0);  // the decay METHOD.md describes: beta < 0 in its convention
     EXPECT_GT(f.r2, 0.98);
+}
+
+TEST(FitInverseKLaw, ErrorsEqualADirectFitInNVoid) {
+    // fit_inverse_k_law fits in a rescaled N_V and transforms the covariance back. Linearised
+    // errors transform with the Jacobian of the reparametrisation, so a direct GSL fit of
+    // inv_k0 + A exp(beta N_V) in raw N_V, started at the truth, must give the same parameters and
+    // errors (to the solvers' tolerance): an independent check of the back-transform.
+    std::vector<StudyPoint> p;
+    std::vector<double> x, y;
+    for (std::size_t i = 0; i < kNVoid.size(); ++i) {
+        p.push_back({kNVoid[i], law(kNVoid[i]) + 0.004 * wiggle(i), 0, 1});
+        x.push_back(kNVoid[i]);
+        y.push_back(p.back().mean);
+    }
+    const InverseKLawFit f = fit_inverse_k_law(p);
+    const Model model = [](double nv, const std::vector<double>& q) { return q[0] + q[1] * std::exp(q[2] * nv); };
+    const LeastSquaresFit g = fit_least_squares("direct", model, x, y, {kInvK0, kA, kBeta});
+    EXPECT_NEAR(f.inv_k0, g.parameters[0], 1e-6);
+    EXPECT_NEAR(f.a, g.parameters[1], 1e-6);
+    EXPECT_NEAR(f.beta, g.parameters[2], 1e-9);
+    EXPECT_NEAR(f.inv_k0_error, g.errors[0], 1e-3 * g.errors[0]);
+    EXPECT_NEAR(f.a_error, g.errors[1], 1e-3 * g.errors[1]);
+    EXPECT_NEAR(f.beta_error, g.errors[2], 1e-3 * g.errors[2]);
+    EXPECT_NEAR(f.covariance[1 * 3 + 2], g.covariance[1 * 3 + 2], 1e-3 * std::abs(g.covariance[1 * 3 + 2]));
 }
 
 TEST(FitInverseKLaw, WeightedBySeedsCoversTheTruth) {
@@ -391,14 +460,19 @@ TEST(AExtremes, NoisyWithSeedsCoversTheTruth) {
 
 TEST(AExtremes, IntersectionErrorsMatchFirstOrderPropagationOfThePoints) {
     // Two Phi_S with seeds: each line goes through its two extreme points exactly, so (Phi_0, a_0)
-    // is a function of the four extreme means a_j, each with sigma_j = sd / sqrt(n). First-order
+    // is a function of the four extreme means a_j, each with sigma_j = sd_j / sqrt(n). First-order
     // propagation var = sum (d/da_j)^2 sigma_j^2 (cov likewise), with the derivatives taken here by
     // central differences of a_extremes' own point estimates: independent of its error algebra.
-    const double sd = 0.02, sigma = sd / std::sqrt(2.0);
+    // The a^max points have sd 0.02, the a^min points 0.05, so the two lines' contributions differ
+    // (with equal sds they would be equal and a swap of the lines' roles would go unseen).
+    const double sd_max = 0.02, sd_min = 0.05;
+    const std::array<double, 4> sigma{sd_max / std::sqrt(2.0), sd_min / std::sqrt(2.0), sd_max / std::sqrt(2.0),
+                                      sd_min / std::sqrt(2.0)};
     auto make = [&](const std::array<double, 4>& a) {
         // a = {a^max(0.4), a^min(0.4), a^max(0.5), a^min(0.5)}; the middle N_V lies between.
-        std::vector<ASeries> s{{0.4, {{1000, a[0], sd, 2}, {4000, 0.5 * (a[0] + a[1]), sd, 2}, {8000, a[1], sd, 2}}},
-                               {0.5, {{1000, a[2], sd, 2}, {4000, 0.5 * (a[2] + a[3]), sd, 2}, {8000, a[3], sd, 2}}}};
+        std::vector<ASeries> s{
+            {0.4, {{1000, a[0], sd_max, 2}, {4000, 0.5 * (a[0] + a[1]), 0.03, 2}, {8000, a[1], sd_min, 2}}},
+            {0.5, {{1000, a[2], sd_max, 2}, {4000, 0.5 * (a[2] + a[3]), 0.03, 2}, {8000, a[3], sd_min, 2}}}};
         return a_extremes(s);
     };
     const std::array<double, 4> a0{a_max_true(0.4), a_min_true(0.4), a_max_true(0.5), a_min_true(0.5)};
@@ -414,17 +488,17 @@ TEST(AExtremes, IntersectionErrorsMatchFirstOrderPropagationOfThePoints) {
         const AExtremesFit fu = make(up), fd = make(down);
         const double dphi = (fu.volume_fraction_0 - fd.volume_fraction_0) / (2 * h);
         const double da = (fu.a_0 - fd.a_0) / (2 * h);
-        var_phi += dphi * dphi * sigma * sigma;
-        var_a += da * da * sigma * sigma;
-        cov += dphi * da * sigma * sigma;
+        var_phi += dphi * dphi * sigma[j] * sigma[j];
+        var_a += da * da * sigma[j] * sigma[j];
+        cov += dphi * da * sigma[j] * sigma[j];
     }
     EXPECT_NEAR(f.intersection_errors->volume_fraction, std::sqrt(var_phi), 1e-6 * std::sqrt(var_phi));
     EXPECT_NEAR(f.intersection_errors->a, std::sqrt(var_a), 1e-6 * std::sqrt(var_a));
     EXPECT_NEAR(f.intersection_errors->covariance, cov, 1e-6 * std::abs(cov));
-    // Delta a's sigma at each Phi_S is sqrt(2) sigma: its two-point slope error is
-    // sqrt(2 sigma^2 + 2 sigma^2) / 0.1.
+    // Delta a's sigma at each Phi_S is hypot(sigma_max, sigma_min); its two-point slope error is
+    // sqrt(2 (sigma_max^2 + sigma_min^2)) / 0.1.
     ASSERT_TRUE(f.delta_a.errors.has_value());
-    EXPECT_NEAR(f.delta_a.errors->slope, 2.0 * sigma / 0.1, 1e-9);
+    EXPECT_NEAR(f.delta_a.errors->slope, std::sqrt(2.0 * (sigma[0] * sigma[0] + sigma[1] * sigma[1])) / 0.1, 1e-9);
 }
 
 TEST(AExtremes, TwoVolumeFractionsWithOneSeedGiveTheLinesWithoutErrors) {
@@ -453,13 +527,13 @@ TEST(AExtremes, DegenerateInputThrowsNamingTheFit) {
         // One N_V per Phi_S: a^max = a^min, the lines coincide.
         std::vector<ASeries> t;
         for (double phi : kPhi) t.push_back({phi, {{1000, a_max_true(phi), 0, 1}}});
-        expect_numerical_error([&] { a_extremes(t); }, name, "parallel");
+        expect_numerical_error([&] { a_extremes(t); }, name, "parallel (slopes");
     }
     {
         // Range of a the same at every Phi_S: parallel lines 0.2 apart never meet.
         std::vector<ASeries> t;
         for (double phi : kPhi) t.push_back({phi, {{1000, a_max_true(phi), 0, 1}, {8000, a_max_true(phi) - 0.2, 0, 1}}});
-        expect_numerical_error([&] { a_extremes(t); }, name, "parallel");
+        expect_numerical_error([&] { a_extremes(t); }, name, "parallel (slopes");
     }
 }
 
