@@ -250,11 +250,14 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
 
     // The aggregates over whatever has finished, also after a stop (n says how many).
     const auto summaries = summarise_study(study, dir.string());
-    write_file_atomically((dir / "study.json").string(), study_json(study, summaries, "{}"));
+    std::vector<std::string> problems;
+    const std::string fits = study_fits_json(study, summaries, &problems);
+    write_file_atomically((dir / "study.json").string(), study_json(study, summaries, fits));
     std::cout << fmt::format("study {}: {} of {} runs finished; aggregates in {}\n", study.name, done, runs.size(),
                              (dir / "study.json").string());
     for (const auto& s : summaries)
         std::cout << fmt::format("  {:<40} n = {}\n", study.points[s.point].label, s.runs.size());
+    for (const auto& p : problems) std::cout << "  warning: " << p << "\n";
     if (stopped) {
         std::cerr << fmt::format("packlab: study stopped; continue with: packlab study --resume {}\n", dir.string());
         return 130;

@@ -112,7 +112,7 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
         throw UserError(fmt::format("{}:{}:{}: not valid TOML: {}", path, e.source().begin.line,
                                     e.source().begin.column, e.description()));
     }
-    refuse_unknown(root, {"study", "sweep", "points"}, path, "the study file");
+    refuse_unknown(root, {"study", "sweep", "points", "fit"}, path, "the study file");
     const toml::table* head = root["study"].as_table();
     if (!head) throw UserError(fmt::format("{}: needs a [study] table with scene = \"...\" and seeds = [...]", path));
     refuse_unknown(*head, {"name", "scene", "seeds"}, path, "[study]");
@@ -222,6 +222,53 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
                 values.emplace_back(a.key, a.value);
             }
             points.emplace_back(std::move(values), line_of(t));
+        }
+    }
+    if (const toml::node* fit_node = root.get("fit")) {
+        const toml::array* list = fit_node->as_array();
+        if (!list || !list->is_array_of_tables())
+            throw UserError(fmt::format("{}:{}: fit must be written as [[fit]] tables", path, line_of(*fit_node)));
+        for (const auto& t : *list) {
+            const toml::table& f = *t.as_table();
+            refuse_unknown(f, {"name", "model", "x", "y", "by", "inverse_y"}, path, "[[fit]]");
+            auto text = [&](const char* key, bool required) {
+                const toml::node* n = f.get(key);
+                if (!n) {
+                    if (required)
+                        throw UserError(fmt::format("{}:{}: [[fit]] needs {} = \"...\"", path, line_of(f), key));
+                    return std::string();
+                }
+                if (!n->is_string())
+                    throw UserError(fmt::format("{}:{}: [[fit]] {} must be a string", path, line_of(*n), key));
+                return n->as_string()->get();
+            };
+            StudyFitSpec spec;
+            spec.name = text("name", true);
+            spec.model = text("model", true);
+            spec.x = text("x", true);
+            spec.y = text("y", true);
+            spec.by = text("by", false);
+            if (const toml::node* inv = f.get("inverse_y")) {
+                if (!inv->is_boolean())
+                    throw UserError(fmt::format("{}:{}: [[fit]] inverse_y must be true or false", path, line_of(*inv)));
+                spec.inverse_y = inv->as_boolean()->get();
+            }
+            const int line = line_of(f);
+            if (spec.model != "line" && spec.model != "inverse_k_law" && spec.model != "a_extremes")
+                throw UserError(fmt::format("{}:{}: [[fit]] model '{}': allowed line, inverse_k_law, a_extremes", path,
+                                            line, printable_excerpt(spec.model)));
+            if (spec.inverse_y && spec.model != "line")
+                throw UserError(fmt::format("{}:{}: [[fit]] inverse_y is for model = \"line\" (inverse_k_law fits 1/y "
+                                            "already)", path, line));
+            if (spec.model == "a_extremes" && spec.by.empty())
+                throw UserError(fmt::format("{}:{}: [[fit]] a_extremes needs by = \"...\": the key whose values are "
+                                            "the volume fractions (e.g. \"protocol.volume_fraction\")", path, line));
+            if (!spec.by.empty() && std::find(study.keys.begin(), study.keys.end(), spec.by) == study.keys.end())
+                throw UserError(fmt::format("{}:{}: [[fit]] by = \"{}\" is not a key of the sweep or the points", path,
+                                            line, spec.by));
+            if (std::any_of(study.fits.begin(), study.fits.end(), [&](const auto& g) { return g.name == spec.name; }))
+                throw UserError(fmt::format("{}:{}: [[fit]] name '{}' appears twice", path, line, spec.name));
+            study.fits.push_back(std::move(spec));
         }
     }
     if (points.empty())

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "packlab/error.hpp"
 #include "packlab/run_folder.hpp"
+#include "packlab/study_fits.hpp"
 
 namespace fs = std::filesystem;
 
@@ -34,7 +36,143 @@ nlohmann::ordered_json json_of_literal(const std::string& literal) {
     return literal;
 }
 
+// A swept key's value at a point as a number; nullopt when the point does not set it.
+std::optional<double> swept_value(const SweepPoint& p, const std::string& key) {
+    for (const auto& [k, literal] : p.values)
+        if (k == key) {
+            try {
+                std::size_t used = 0;
+                const double v = std::stod(literal, &used);
+                if (used == literal.size()) return v;
+            } catch (const std::exception&) {
+            }
+            throw UserError(fmt::format("study fit: '{}' = {} is not a number", key, literal));
+        }
+    return std::nullopt;
+}
+
+nlohmann::ordered_json line_json(const LineFit& f) {
+    nlohmann::ordered_json j;
+    j["slope"] = f.slope;
+    j["intercept"] = f.intercept;
+    if (f.errors) {
+        j["slope_error"] = f.errors->slope;
+        j["intercept_error"] = f.errors->intercept;
+        j["covariance"] = f.errors->covariance;
+    }
+    j["r2"] = f.r2;
+    j["points"] = f.points;
+    j["weighted"] = f.weighted;
+    return j;
+}
+
+// The curve of one fit: (x, y) per point with data, grouped by the value of `by`.
+std::map<double, std::vector<StudyPoint>> curves(const Study& study, const std::vector<PointSummary>& points,
+                                                 const StudyFitSpec& spec, bool inverse_y) {
+    std::map<double, std::vector<StudyPoint>> out;
+    for (const auto& s : points) {
+        if (s.runs.empty()) continue;
+        const SweepPoint& p = study.points[s.point];
+        const auto y = s.values.find(spec.y);
+        if (y == s.values.end())
+            throw UserError(fmt::format("point {} has no scalar '{}'", p.label, spec.y));
+        std::optional<double> x = swept_value(p, spec.x);
+        if (!x) {
+            const auto xs = s.values.find(spec.x);
+            if (xs == s.values.end()) throw UserError(fmt::format("point {} has no '{}'", p.label, spec.x));
+            x = xs->second.mean;
+        }
+        double group = 0;
+        if (!spec.by.empty()) {
+            const auto g = swept_value(p, spec.by);
+            if (!g) continue;  // a point without that key belongs to no group
+            group = *g;
+        }
+        StudyPoint c{*x, y->second.mean, y->second.sd, y->second.n};
+        if (inverse_y) {
+            if (c.mean == 0) throw NumericalError(fmt::format("point {}: {} = 0 has no inverse", p.label, spec.y));
+            c.sd = c.sd / (c.mean * c.mean);
+            c.mean = 1.0 / c.mean;
+        }
+        out[group].push_back(c);
+    }
+    return out;
+}
+
 }  // namespace
+
+std::string study_fits_json(const Study& study, const std::vector<PointSummary>& points,
+                            std::vector<std::string>* problems) {
+    nlohmann::ordered_json all = nlohmann::ordered_json::object();
+    for (const auto& spec : study.fits) {
+        auto failed = [&](const std::string& why) {
+            if (problems) problems->push_back(fmt::format("fit {}: {}", spec.name, why));
+            return nlohmann::ordered_json{{"error", why}};
+        };
+        const std::string by_name = spec.by.empty() ? std::string() : spec.by.substr(spec.by.rfind('.') + 1);
+        try {
+            const auto groups = curves(study, points, spec, spec.inverse_y || spec.model == "inverse_k_law");
+            if (spec.model == "a_extremes") {
+                std::vector<ASeries> series;
+                for (const auto& [phi, curve] : groups) series.push_back({phi, curve});
+                try {
+                    const AExtremesFit f = a_extremes(series);
+                    nlohmann::ordered_json j;
+                    j["x"] = spec.x;
+                    j["y"] = spec.y;
+                    j["by"] = spec.by;
+                    j["a_max"] = line_json(f.a_max);
+                    j["a_min"] = line_json(f.a_min);
+                    j["delta_a"] = line_json(f.delta_a);
+                    j["intersection"] = {{"volume_fraction", f.volume_fraction_0}, {"a", f.a_0}};
+                    if (f.intersection_errors) {
+                        j["intersection"]["volume_fraction_error"] = f.intersection_errors->volume_fraction;
+                        j["intersection"]["a_error"] = f.intersection_errors->a;
+                    }
+                    all[spec.name] = j;
+                } catch (const NumericalError& e) {
+                    all[spec.name] = failed(e.what());
+                }
+                continue;
+            }
+            nlohmann::ordered_json list = nlohmann::ordered_json::array();
+            for (const auto& [group, curve] : groups) {
+                nlohmann::ordered_json j;
+                if (!spec.by.empty()) j[by_name] = group;
+                j["x"] = spec.x;
+                j["y"] = spec.inverse_y || spec.model == "inverse_k_law" ? "1/" + spec.y : spec.y;
+                try {
+                    if (spec.model == "line") {
+                        j.update(line_json(fit_line(curve, spec.name)));
+                    } else {
+                        const InverseKLawFit f = fit_inverse_k_law(curve);
+                        j["estimator"] = spec.y;
+                        j["inv_k0"] = f.inv_k0;
+                        j["a"] = f.a;
+                        j["beta"] = f.beta;
+                        j["inv_k0_error"] = f.inv_k0_error;
+                        j["a_error"] = f.a_error;
+                        j["beta_error"] = f.beta_error;
+                        j["r2"] = f.r2;
+                        j["points"] = f.points;
+                        j["weighted"] = f.weighted;
+                    }
+                } catch (const NumericalError& e) {
+                    j["error"] = e.what();
+                    if (problems)
+                        problems->push_back(fmt::format("fit {}{}: {}", spec.name,
+                                                        spec.by.empty() ? "" : fmt::format(" at {} = {}", by_name, group),
+                                                        e.what()));
+                }
+                list.push_back(std::move(j));
+            }
+            all[spec.name] = list;
+        } catch (const std::exception& e) {  // a scalar the runs do not have, a key that is no number
+            all[spec.name] = failed(e.what());
+        }
+    }
+    return all.dump();
+}
 
 Aggregate aggregate(const std::vector<double>& values) {
     Aggregate a;

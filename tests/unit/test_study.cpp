@@ -117,3 +117,52 @@ TEST(StudyAggregate, RunScalarsUseStableNames) {
     EXPECT_DOUBLE_EQ(s.at("vem.cn"), 4.71);
     EXPECT_DOUBLE_EQ(s.at("vem.wall_s"), 12.5);
 }
+
+// The study file's [[fit]]s evaluated over aggregated points: a line recovers a slope and an
+// intercept built into synthetic means (y = 2 x + 1 at x = N_V, exact, so R^2 = 1); grouping
+// by a swept key gives one entry per value; a fit on a scalar the runs lack is an {"error"}
+// entry and a problem, and does not stop the other fits.
+TEST(StudyFits, DeclaredFitsRunOverThePointsMeansAndReportWhatTheyCannotFit) {
+    const Study s = study_from(head +
+                               "[sweep]\n\"protocol.volume_fraction\" = [0.4, 0.5]\n\"protocol.n_void\" = [10, 20, 30]\n"
+                               "[[fit]]\nname = \"y_vs_n\"\nmodel = \"line\"\nx = \"protocol.n_void\"\ny = \"m.y\"\n"
+                               "by = \"protocol.volume_fraction\"\n"
+                               "[[fit]]\nname = \"missing\"\nmodel = \"line\"\nx = \"protocol.n_void\"\ny = \"m.none\"\n");
+    ASSERT_EQ(s.fits.size(), 2u);
+    std::vector<packlab::PointSummary> points(s.points.size());
+    for (std::size_t p = 0; p < points.size(); ++p) {
+        points[p].point = p;
+        points[p].runs = {"r"};
+        const double phi = std::stod(s.points[p].values[0].second), n = std::stod(s.points[p].values[1].second);
+        // y = 2 n + 1 at Phi = 0.4 and y = -n + 7 at Phi = 0.5, one seed each (unweighted).
+        points[p].values["m.y"] = {phi < 0.45 ? 2 * n + 1 : -n + 7, 0.0, 1};
+    }
+    std::vector<std::string> problems;
+    const std::string json = packlab::study_fits_json(s, points, &problems);
+    EXPECT_NE(json.find("{\"volume_fraction\":0.4,\"x\":\"protocol.n_void\",\"y\":\"m.y\",\"slope\":2.0"),
+              std::string::npos)
+        << json;
+    EXPECT_NE(json.find("\"volume_fraction\":0.5,\"x\":\"protocol.n_void\",\"y\":\"m.y\",\"slope\":-1.0"),
+              std::string::npos)
+        << json;
+    EXPECT_NE(json.find("\"r2\":1.0"), std::string::npos) << json;
+    EXPECT_NE(json.find("\"missing\":{\"error\":"), std::string::npos) << json;
+    ASSERT_EQ(problems.size(), 1u);
+    EXPECT_NE(problems[0].find("fit missing: point volume_fraction=0.4_n_void=10 has no scalar 'm.none'"),
+              std::string::npos)
+        << problems[0];
+}
+
+TEST(StudyFits, BadFitDeclarationsAreOneLineErrors) {
+    const std::string f = (dir() / "s.toml").string();
+    const std::string sweep = "[sweep]\n\"protocol.n_void\" = [1, 2]\n";
+    EXPECT_EQ(error_of(head + sweep + "[[fit]]\nname = \"f\"\nmodel = \"cubic\"\nx = \"a.b\"\ny = \"c.d\"\n"),
+              f + ":7: [[fit]] model 'cubic': allowed line, inverse_k_law, a_extremes");
+    EXPECT_EQ(error_of(head + sweep + "[[fit]]\nname = \"f\"\nmodel = \"line\"\nx = \"a.b\"\n"),
+              f + ":7: [[fit]] needs y = \"...\"");
+    EXPECT_EQ(error_of(head + sweep + "[[fit]]\nname = \"f\"\nmodel = \"line\"\nx = \"a.b\"\ny = \"c.d\"\nby = \"x.y\"\n"),
+              f + ":7: [[fit]] by = \"x.y\" is not a key of the sweep or the points");
+    EXPECT_EQ(error_of(head + sweep + "[[fit]]\nname = \"f\"\nmodel = \"a_extremes\"\nx = \"a.b\"\ny = \"c.d\"\n"),
+              f + ":7: [[fit]] a_extremes needs by = \"...\": the key whose values are the volume fractions (e.g. "
+                  "\"protocol.volume_fraction\")");
+}

@@ -15,6 +15,14 @@
 //   [[points]]                            # explicit points, besides (or instead of) the product
 //   "protocol.n_void" = 500
 //   "protocol.volume_fraction" = 0.60
+//   [[fit]]                               # fits over the points' means (study_results.hpp)
+//   name = "k_vs_n_void"
+//   model = "inverse_k_law"               # line | inverse_k_law | a_extremes
+//   x = "protocol.n_void"                 # a swept key, or an aggregated scalar
+//   y = "voronoi.k"                       # an aggregated scalar ("METRIC.NAME", "PROTOCOL.NAME")
+//   by = "protocol.volume_fraction"       # optional: one fit per value of this swept key
+//
+// The study knows no metric: which scalars a fit relates is the study file's to say.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -31,6 +39,15 @@ struct SweepPoint {
     std::string label;  // for folder names: "n_void=1000_volume_fraction=0.4"
 };
 
+// One [[fit]] of the study file.
+struct StudyFitSpec {
+    std::string name;
+    std::string model;   // "line", "inverse_k_law" (y is k: the law is fitted to 1/y), "a_extremes"
+    std::string x, y;
+    std::string by;      // "" = one fit over every point
+    bool inverse_y = false;  // line only: fit 1/y (Fig. 5's 1/k against a)
+};
+
 struct StudyRun {
     std::size_t point = 0;     // index into Study::points
     std::int64_t seed = 0;
@@ -45,6 +62,7 @@ struct Study {
     std::vector<std::int64_t> seeds;
     std::vector<std::string> keys;  // every swept key, in order of first appearance
     std::vector<SweepPoint> points;
+    std::vector<StudyFitSpec> fits;
     // The seed keys set on every run: "scene.seed" always, "protocol.seed" when the scene's
     // protocol has one (the VEM's placement seed), so that each seed is a new realisation.
     std::vector<std::string> seed_keys = {"scene.seed"};

@@ -34,6 +34,15 @@ struct PointSummary {
 // One summary per point, from the run folders under `dir` (the study's output folder).
 std::vector<PointSummary> summarise_study(const Study& study, const std::string& dir);
 
+// The study file's [[fit]]s over the points' means, as a JSON object's text: {NAME: [one entry
+// per value of `by` (or one), each with the model's parameters, their errors, R^2, the points
+// used and whether the fit was weighted]}; an a_extremes fit gives one object. A fit the data
+// cannot support (too few points, a missing scalar) is an entry {"error": "..."}, also returned
+// in `problems`, and does not stop the others. y = 1/k takes mean 1/mean(k) and sd sd(k)/mean(k)^2
+// (first-order propagation of the seed spread).
+std::string study_fits_json(const Study& study, const std::vector<PointSummary>& points,
+                            std::vector<std::string>* problems = nullptr);
+
 // study.json: {"study", "scene", "seeds", "keys", "points": [{"set", "runs", "unfinished", "n",
 // "mean", "sd"}], "fits": FITS}. `fits_json` is a JSON object's text ("{}" when there are none).
 std::string study_json(const Study& study, const std::vector<PointSummary>& points, const std::string& fits_json);
