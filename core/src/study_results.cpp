@@ -55,11 +55,10 @@ nlohmann::ordered_json line_json(const LineFit& f) {
     nlohmann::ordered_json j;
     j["slope"] = f.slope;
     j["intercept"] = f.intercept;
-    if (f.errors) {
-        j["slope_error"] = f.errors->slope;
-        j["intercept_error"] = f.errors->intercept;
-        j["covariance"] = f.errors->covariance;
-    }
+    // Errors an exact two-point line cannot have are null, not 0: unknown is not exact.
+    j["slope_error"] = f.errors ? nlohmann::ordered_json(f.errors->slope) : nlohmann::ordered_json(nullptr);
+    j["intercept_error"] = f.errors ? nlohmann::ordered_json(f.errors->intercept) : nlohmann::ordered_json(nullptr);
+    j["covariance"] = f.errors ? nlohmann::ordered_json(f.errors->covariance) : nlohmann::ordered_json(nullptr);
     j["r2"] = f.r2;
     j["points"] = f.points;
     j["weighted"] = f.weighted;
@@ -125,6 +124,8 @@ std::string study_fits_json(const Study& study, const std::vector<PointSummary>&
                     j["a_min"] = line_json(f.a_min);
                     j["delta_a"] = line_json(f.delta_a);
                     j["intersection"] = {{"volume_fraction", f.volume_fraction_0}, {"a", f.a_0}};
+                    j["intersection"]["volume_fraction_error"] = nullptr;
+                    j["intersection"]["a_error"] = nullptr;
                     if (f.intersection_errors) {
                         j["intersection"]["volume_fraction_error"] = f.intersection_errors->volume_fraction;
                         j["intersection"]["a_error"] = f.intersection_errors->a;
