@@ -74,6 +74,14 @@ std::string state_of(const fs::path& dir) {
     return std::regex_search(json, m, std::regex("\"state\": \"([a-z]+)\"")) ? m[1].str() : "";
 }
 
+// Starts a run into `out`, stops it with SIGINT once its stderr shows `text`, expects exit 130.
+void run_and_stop_at(const fs::path& out, const std::string& text, const fs::path& logs) {
+    Background p(run_args(out), logs / "stopped.out", logs / "stopped.err");
+    ASSERT_TRUE(p.wait_for(logs / "stopped.err", text)) << slurp(logs / "stopped.err");
+    p.signal(SIGINT);
+    ASSERT_EQ(p.wait().code, 130) << slurp(logs / "stopped.err");
+}
+
 struct Stop {
     std::string name;
     std::string wait_file;  // "stderr", "stdout" or a file in the run folder
@@ -211,12 +219,7 @@ TEST(RunFolder, ResumeOfAFinishedRunSaysItIsFinished) {
 TEST(RunFolder, ResumeWithAChangedSetIsRefusedAndTheSameOneAccepted) {
     const fs::path root = fresh("guard");
     const fs::path out = root / "run";
-    {
-        Background p(run_args(out), root / "a.out", root / "a.err");
-        ASSERT_TRUE(p.wait_for(root / "a.err", "VEM cycle 2 ")) << slurp(root / "a.err");
-        p.signal(SIGINT);
-        ASSERT_EQ(p.wait().code, 130);
-    }
+    ASSERT_NO_FATAL_FAILURE(run_and_stop_at(out, "VEM cycle 2 ", root));
     const std::string checkpoint = slurp(out / "checkpoint.bin");
     auto changed = run_args(out, {"--set", "protocol.seed=2"});
     changed.erase(std::find(changed.begin(), changed.end(), "-o"), std::find(changed.begin(), changed.end(), "-o") + 2);
@@ -266,12 +269,7 @@ TEST(RunFolder, ANewRunRefusesAUsedFolderAndForceReplacesOnlyPacklabsFiles) {
 
     // A stopped run's checkpoint is not destroyed by a new run either.
     const fs::path stopped = root / "stopped";
-    {
-        Background p(run_args(stopped), root / "s.out", root / "s.err");
-        ASSERT_TRUE(p.wait_for(root / "s.err", "VEM blow-up 3/10")) << slurp(root / "s.err");
-        p.signal(SIGINT);
-        ASSERT_EQ(p.wait().code, 130);
-    }
+    ASSERT_NO_FATAL_FAILURE(run_and_stop_at(stopped, "VEM blow-up 3/10", root));
     const std::string checkpoint = slurp(stopped / "checkpoint.bin");
     EXPECT_EQ(run_to_end(run_args(stopped, {"--set", "protocol.seed=9"}), root), 2);
     EXPECT_NE(slurp(root / "stderr.txt").find("holds a stopped packlab run"), std::string::npos)
