@@ -82,12 +82,21 @@ protected:
         return p;
     }
 
+    // The 3 GB address-space limit is a safety net (a refusal that came after allocating would hit
+    // it instead of eating the machine). AddressSanitizer reserves terabytes of shadow address
+    // space at start and cannot run under it, so the sanitizer build goes without the net.
+#if defined(__SANITIZE_ADDRESS__)
+    static constexpr const char* address_limit = "";
+#else
+    static constexpr const char* address_limit = "ulimit -v 3000000; ";
+#endif
+
     // `packlab ARGS` under a 3 GB address-space limit and a 60 s timeout (exit 124 if it hangs;
     // SIGKILL 5 s later, since packlab takes timeout's SIGTERM as a stop request).
     RunResult run(const std::vector<std::string>& args, const std::string& shell_prefix = "") {
         std::string command = shell_quote(packlab_executable());
         for (const auto& a : args) command += " " + shell_quote(a);
-        return shell(shell_prefix + "ulimit -v 3000000; env -u DISPLAY timeout -k 5 60 " + command +
+        return shell(shell_prefix + address_limit + "env -u DISPLAY timeout -k 5 60 " + command +
                      " > " + shell_quote((dir_ / "out.txt").string()) + " 2> " +
                      shell_quote((dir_ / "err.txt").string()) + " < /dev/null");
     }
@@ -181,7 +190,7 @@ TEST_F(BadInput, SigtermDuringVemPlacementStopsWithinASecondAndWritesNoCheckpoin
     const fs::path scene = write("vem.toml", vem_scene);
     const std::string command = shell_quote(packlab_executable()) + " run " + shell_quote(scene.string()) + " -o " +
                                 shell_quote(out_dir().string()) + " --no-report --set protocol.n_structural=3000000";
-    const RunResult r = shell("ulimit -v 3000000; " + command + " > " + shell_quote((dir_ / "out.txt").string()) +
+    const RunResult r = shell(std::string(address_limit) + command + " > " + shell_quote((dir_ / "out.txt").string()) +
                               " 2> " + shell_quote((dir_ / "err.txt").string()) +
                               " & pid=$!; sleep 1; kill -TERM $pid; wait $pid");
     EXPECT_EQ(r.exit_code, 130) << r.err << r.out;
