@@ -375,9 +375,10 @@ TEST(RenderCli, BadInputIsOneLineExitTwoAndNoFile) {
     write_known_results(dir, 1.0);
     const fs::path out = dir / "out.png";
     const std::string o = " -o " + out.string();
-    expect_refusal("render slice " + packing + " --width 100000 --height 100000" + o, dir, out, "too large");
-    expect_refusal("render slice " + packing + " --width 9000" + o, dir, out, "too large");
-    expect_refusal("render slice " + packing + " --width 0" + o, dir, out, "image size");
+    expect_refusal("render slice " + packing + " --width 100000 --height 100000" + o, dir, out,
+                   "--width 100000: an image edge must be 16 to 8192 pixels");
+    expect_refusal("render slice " + packing + " --width 9000" + o, dir, out, "--width 9000: an image edge must be 16 to 8192");
+    expect_refusal("render slice " + packing + " --width 0" + o, dir, out, "--width 0: an image edge must be 16 to 8192");
     expect_refusal("render slice " + packing + " --at 0.3 --thickness 0.5" + o, dir, out, "holds no particle");
     expect_refusal("render slice " + (dir / "missing.packing").string() + o, dir, out, "missing.packing");
     expect_refusal("render slice " + packing + " --axis w" + o, dir, out, "--axis");
@@ -391,7 +392,7 @@ TEST(RenderCli, BadInputIsOneLineExitTwoAndNoFile) {
     expect_refusal("render plot " + (dir / "results.json").string() + " --series voronoi/histogram" + o, dir, out,
                    "voronoi");
     expect_refusal("render plot " + (dir / "results.json").string() + " --series exclusion_probability --width 20000" + o,
-                   dir, out, "too large");
+                   dir, out, "--width 20000: an image edge must be 16 to 8192");
     expect_refusal("render history " + (dir / "history.csv").string() + o, dir, out, "history.csv");
     expect_refusal("render panel " + packing + " " + packing + " --titles onlyone" + o, dir, out, "--titles");
 }
