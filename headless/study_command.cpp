@@ -253,6 +253,10 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
     std::vector<std::string> problems;
     const std::string fits = study_fits_json(study, summaries, &problems);
     write_file_atomically((dir / "study.json").string(), study_json(study, summaries, fits));
+    for (const auto& t : study.tables) {
+        write_file_atomically((dir / (t.name + ".csv")).string(), study_table_csv(study, summaries, t));
+        std::cout << fmt::format("study {}: table {}\n", study.name, (dir / (t.name + ".csv")).string());
+    }
     std::cout << fmt::format("study {}: {} of {} runs finished; aggregates in {}\n", study.name, done, runs.size(),
                              (dir / "study.json").string());
     for (const auto& s : summaries)

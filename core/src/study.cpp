@@ -112,7 +112,7 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
         throw UserError(fmt::format("{}:{}:{}: not valid TOML: {}", path, e.source().begin.line,
                                     e.source().begin.column, e.description()));
     }
-    refuse_unknown(root, {"study", "sweep", "points", "fit"}, path, "the study file");
+    refuse_unknown(root, {"study", "sweep", "points", "fit", "table"}, path, "the study file");
     const toml::table* head = root["study"].as_table();
     if (!head) throw UserError(fmt::format("{}: needs a [study] table with scene = \"...\" and seeds = [...]", path));
     refuse_unknown(*head, {"name", "scene", "seeds"}, path, "[study]");
@@ -269,6 +269,46 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
             if (std::any_of(study.fits.begin(), study.fits.end(), [&](const auto& g) { return g.name == spec.name; }))
                 throw UserError(fmt::format("{}:{}: [[fit]] name '{}' appears twice", path, line, spec.name));
             study.fits.push_back(std::move(spec));
+        }
+    }
+    if (const toml::node* table_node = root.get("table")) {
+        const toml::array* list = table_node->as_array();
+        if (!list || !list->is_array_of_tables())
+            throw UserError(fmt::format("{}:{}: table must be written as [[table]] tables", path, line_of(*table_node)));
+        for (const auto& t : *list) {
+            const toml::table& f = *t.as_table();
+            const int line = line_of(f);
+            refuse_unknown(f, {"name", "rows", "where", "columns"}, path, "[[table]]");
+            StudyTableSpec spec;
+            const auto name = f["name"].value<std::string>();
+            const auto rows = f["rows"].value<std::string>();
+            if (!name || name->empty() || name->find('/') != std::string::npos || name->find('.') != std::string::npos)
+                throw UserError(fmt::format("{}:{}: [[table]] needs name = \"...\", a plain file name without extension",
+                                            path, line));
+            if (!rows) throw UserError(fmt::format("{}:{}: [[table]] needs rows = \"section.key\"", path, line));
+            spec.name = *name;
+            spec.rows = *rows;
+            if (std::find(study.keys.begin(), study.keys.end(), spec.rows) == study.keys.end())
+                throw UserError(fmt::format("{}:{}: [[table]] rows = \"{}\" is not a key of the sweep or the points", path,
+                                            line, spec.rows));
+            if (const toml::node* where = f.get("where")) {
+                if (!where->is_table())
+                    throw UserError(fmt::format("{}:{}: [[table]] where must be a table, e.g. where = "
+                                                "{{\"protocol.volume_fraction\" = 0.4}}", path, line_of(*where)));
+                for (const auto& a : assignments(*where->as_table(), path, "[[table]] where"))
+                    spec.where.emplace_back(a.key, a.value);
+            }
+            const toml::array* columns = f["columns"].as_array();
+            if (!columns || columns->empty())
+                throw UserError(fmt::format("{}:{}: [[table]] needs columns = [\"METRIC.NAME\", ...]", path, line));
+            for (const auto& c : *columns) {
+                if (!c.is_string())
+                    throw UserError(fmt::format("{}:{}: [[table]] columns must be strings", path, line_of(c)));
+                spec.columns.push_back(c.as_string()->get());
+            }
+            if (std::any_of(study.tables.begin(), study.tables.end(), [&](const auto& g) { return g.name == spec.name; }))
+                throw UserError(fmt::format("{}:{}: [[table]] name '{}' appears twice", path, line, spec.name));
+            study.tables.push_back(std::move(spec));
         }
     }
     if (points.empty())

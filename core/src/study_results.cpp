@@ -100,6 +100,31 @@ std::map<double, std::vector<StudyPoint>> curves(const Study& study, const std::
 
 }  // namespace
 
+std::string study_table_csv(const Study& study, const std::vector<PointSummary>& points, const StudyTableSpec& table) {
+    std::vector<std::pair<double, std::string>> rows;
+    for (const auto& s : points) {
+        if (s.runs.empty()) continue;
+        const SweepPoint& p = study.points[s.point];
+        const bool passes = std::all_of(table.where.begin(), table.where.end(), [&](const auto& w) {
+            return std::find(p.values.begin(), p.values.end(), w) != p.values.end();
+        });
+        const auto key = swept_value(p, table.rows);
+        if (!passes || !key) continue;
+        std::string row = fmt::format("{},{}", *key, s.runs.size());
+        for (const auto& c : table.columns) {
+            const auto v = s.values.find(c);
+            row += v == s.values.end() ? std::string(",,") : fmt::format(",{},{}", v->second.mean, v->second.sd);
+        }
+        rows.emplace_back(*key, row + "\n");
+    }
+    std::stable_sort(rows.begin(), rows.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::string csv = table.rows + ",n";
+    for (const auto& c : table.columns) csv += "," + c + "," + c + "_sd";
+    csv += "\n";
+    for (const auto& r : rows) csv += r.second;
+    return csv;
+}
+
 std::string study_fits_json(const Study& study, const std::vector<PointSummary>& points,
                             std::vector<std::string>* problems) {
     nlohmann::ordered_json all = nlohmann::ordered_json::object();

@@ -166,3 +166,23 @@ TEST(StudyFits, BadFitDeclarationsAreOneLineErrors) {
               f + ":7: [[fit]] a_extremes needs by = \"...\": the key whose values are the volume fractions (e.g. "
                   "\"protocol.volume_fraction\")");
 }
+
+// A [[table]]: the points that pass `where`, sorted by the rows key, each column's mean and sd,
+// an empty cell for a scalar a point lacks.
+TEST(StudyTables, ATableShowsTheFilteredPointsSortedWithMeanAndSd) {
+    const Study s = study_from(head +
+                               "[sweep]\n\"protocol.volume_fraction\" = [0.4, 0.5]\n\"protocol.n_void\" = [30, 10, 20]\n"
+                               "[[table]]\nname = \"t2\"\nrows = \"protocol.n_void\"\n"
+                               "where = {\"protocol.volume_fraction\" = 0.40}\ncolumns = [\"m.y\", \"m.z\"]\n");
+    ASSERT_EQ(s.tables.size(), 1u);
+    std::vector<packlab::PointSummary> points(s.points.size());
+    for (std::size_t p = 0; p < points.size(); ++p) {
+        points[p].point = p;
+        points[p].runs = {"r1", "r2"};
+        const double n = std::stod(s.points[p].values[1].second);
+        points[p].values["m.y"] = {n / 10, 0.5, 2};
+        if (n != 20) points[p].values["m.z"] = {-n, 0.25, 2};
+    }
+    EXPECT_EQ(packlab::study_table_csv(s, points, s.tables[0]),
+              "protocol.n_void,n,m.y,m.y_sd,m.z,m.z_sd\n10,2,1,0.5,-10,0.25\n20,2,2,0.5,,\n30,2,3,0.5,-30,0.25\n");
+}

@@ -21,8 +21,13 @@
 //   x = "protocol.n_void"                 # a swept key, or an aggregated scalar
 //   y = "voronoi.k"                       # an aggregated scalar ("METRIC.NAME", "PROTOCOL.NAME")
 //   by = "protocol.volume_fraction"       # optional: one fit per value of this swept key
+//   [[table]]                             # DIR/NAME.csv: one row per point (study_results.hpp)
+//   name = "table2"
+//   rows = "protocol.n_void"              # the key whose value heads each row (sorted by it)
+//   where = {"protocol.volume_fraction" = 0.40}   # optional: only the points with these values
+//   columns = ["pore_size.a", "voronoi.k"]
 //
-// The study knows no metric: which scalars a fit relates is the study file's to say.
+// The study knows no metric: which scalars a fit relates or a table shows is the study file's to say.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -48,6 +53,14 @@ struct StudyFitSpec {
     bool inverse_y = false;  // line only: fit 1/y (Fig. 5's 1/k against a)
 };
 
+// One [[table]] of the study file.
+struct StudyTableSpec {
+    std::string name;
+    std::string rows;
+    std::vector<std::pair<std::string, std::string>> where;  // key, TOML literal
+    std::vector<std::string> columns;
+};
+
 struct StudyRun {
     std::size_t point = 0;     // index into Study::points
     std::int64_t seed = 0;
@@ -63,6 +76,7 @@ struct Study {
     std::vector<std::string> keys;  // every swept key, in order of first appearance
     std::vector<SweepPoint> points;
     std::vector<StudyFitSpec> fits;
+    std::vector<StudyTableSpec> tables;
     // The seed keys set on every run: "scene.seed" always, "protocol.seed" when the scene's
     // protocol has one (the VEM's placement seed), so that each seed is a new realisation.
     std::vector<std::string> seed_keys = {"scene.seed"};

@@ -43,6 +43,11 @@ std::vector<PointSummary> summarise_study(const Study& study, const std::string&
 std::string study_fits_json(const Study& study, const std::vector<PointSummary>& points,
                             std::vector<std::string>* problems = nullptr);
 
+// A [[table]] as CSV: the rows key, n, then each column's mean and sd ("COLUMN", "COLUMN_sd"),
+// one row per point with runs that passes `where`, sorted by the rows key. A scalar a point
+// lacks is an empty cell.
+std::string study_table_csv(const Study& study, const std::vector<PointSummary>& points, const StudyTableSpec& table);
+
 // study.json: {"study", "scene", "seeds", "keys", "points": [{"set", "runs", "unfinished", "n",
 // "mean", "sd"}], "fits": FITS}. `fits_json` is a JSON object's text ("{}" when there are none).
 std::string study_json(const Study& study, const std::vector<PointSummary>& points, const std::string& fits_json);
