@@ -28,11 +28,12 @@ fs::path fresh(const std::string& name) { return packlab::testing::fresh_dir("ru
 
 const std::string quick = std::string(PACKLAB_SOURCE_DIR) + "/scenes/quick.toml";
 
-// scenes/quick.toml made small enough for a test (300 + 300 particles, about 4 s), with a tight
-// CN tolerance so that the last cycle is refined over several bisections (a stage to stop in).
+// scenes/quick.toml made small enough for a test (300 + 300 particles, about 4 s). The last cycle
+// is refined over all its 8 bisections, a wide stage to stop in: with 300 particles the CN moves
+// in steps of 2/300, so the target 4.71 is never met within the tolerance 0.001.
 const std::vector<std::string> small = {
     "--set", "protocol.n_structural=300", "--set", "protocol.n_void=300", "--set", "protocol.steps_per_cycle=1500",
-    "--set", "protocol.blowup_relax_steps=800", "--set", "protocol.cn_tolerance=0.01",
+    "--set", "protocol.blowup_relax_steps=800", "--set", "protocol.target_cn=4.71", "--set", "protocol.cn_tolerance=0.001",
     "--set", "protocol.refine_bisections=8"};
 
 std::vector<std::string> run_args(const fs::path& out, std::vector<std::string> extra = {}) {
@@ -107,7 +108,7 @@ TEST(RunFolder, ResumeAloneAfterAStopInEveryStageEqualsAnUninterruptedRun) {
         {"sigint_cycle", "stderr", "VEM cycle 3 ", SIGINT, "interrupted"},
         {"sigkill_cycle", "stderr", "VEM cycle 4 ", SIGKILL, ""},
         {"sigint_blowup", "stderr", "VEM blow-up 2/10", SIGINT, "blow-up"},
-        {"sigint_refine", "history.csv", "refine,2,", SIGINT, "while refining"},
+        {"sigint_refine", "history.csv", "refine,1,", SIGINT, "while refining"},
     };
     for (const auto& stop : stops) {
         SCOPED_TRACE(stop.name);
