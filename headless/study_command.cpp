@@ -60,8 +60,12 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
     // writing a folder nobody watches.
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(130);
+    // Its own process group: a Ctrl-C at the terminal reaches the study alone, which passes one
+    // stop request on. Reached by both, a run would take the second signal as "kill now".
+    ::setpgid(0, 0);
+    const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (fd < 0 || ::dup2(fd, 1) < 0 || ::dup2(fd, 2) < 0) ::_exit(4);
+    if (in < 0 || fd < 0 || ::dup2(in, 0) < 0 || ::dup2(fd, 1) < 0 || ::dup2(fd, 2) < 0) ::_exit(4);
     std::vector<char*> argv;
     std::vector<std::string> copy = args;
     for (auto& a : copy) argv.push_back(a.data());
@@ -196,7 +200,7 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
     while (next < todo.size() || !running.empty()) {
         if (stop.load() && !stopped) {
             stopped = true;
-            // A Ctrl-C at a terminal reaches the runs too; a SIGTERM to the study alone does not.
+            // The runs are in their own process groups: this is their one stop request.
             for (const auto& c : running) ::kill(c.pid, SIGINT);
         }
         while (!stopped && running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) {

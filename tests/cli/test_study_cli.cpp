@@ -122,3 +122,42 @@ TEST(StudyCli, TheShippedStudiesValidateWithThePapersShape) {
     EXPECT_NE(slurp(root / "stdout.txt").find("19 points x 2 seeds = 38 runs"), std::string::npos) << slurp(root / "stdout.txt");
     EXPECT_EQ(std::distance(fs::directory_iterator(root), fs::directory_iterator()), 2);  // only the two logs
 }
+
+// Ctrl-C at a terminal goes to the study's whole process group. The runs are in groups of their
+// own, so each gets exactly one stop request (the study's) and stops cleanly: run.json says
+// "stopped", not "running". Before, the runs shared the study's group, got the terminal's SIGINT
+// and the study's, took the second as "kill now" and died without recording it.
+TEST(StudyCli, CtrlCAtTheTerminalStopsEveryRunCleanly) {
+    const fs::path root = packlab::testing::fresh_dir("study_cli", "ctrl_c");
+    // 3000 + 3000 particles: a run honours a stop between chunks of about 0.1 s, so the study's
+    // forwarded signal reaches it while it still runs (with tiny runs the first signal ends
+    // them before the second arrives, and the test could not tell).
+    std::ofstream(root / "tiny.toml") << "[study]\nname = \"big\"\nscene = \"" + quick + "\"\nseeds = [1, 2]\n[sweep]\n"
+                                         "\"protocol.n_void\" = [3000]\n\"protocol.n_structural\" = [3000]\n"
+                                         "\"protocol.blowup_relax_steps\" = [2000]\n";
+    const fs::path out = root / "out";
+    {
+        Background p({"study", (root / "tiny.toml").string(), "-o", out.string(), "--no-report"}, root / "a.out",
+                     root / "a.err", fs::current_path(), true);
+        // Both runs of the first wave are under way once a blow-up line is in each log.
+        auto both_running = [&] {
+            int n = 0;
+            if (fs::is_directory(out / "logs"))
+                for (const auto& f : fs::directory_iterator(out / "logs")) n += slurp(f.path()).find("VEM blow-up 1/") != std::string::npos;
+            return n >= 2;
+        };
+        for (int i = 0; i < 2000 && !both_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        ASSERT_TRUE(both_running()) << slurp(root / "a.err");
+        p.signal_group(SIGINT);
+        const auto e = p.wait();
+        ASSERT_FALSE(e.signalled);
+        EXPECT_EQ(e.code, 130) << slurp(root / "a.err");
+    }
+    int stopped = 0;
+    for (const auto& d : fs::directory_iterator(out / "runs")) {
+        const std::string json = slurp(d.path() / "run.json");
+        EXPECT_EQ(json.find("\"state\": \"running\""), std::string::npos) << d.path() << ": " << json;
+        stopped += json.find("\"state\": \"stopped\"") != std::string::npos;
+    }
+    EXPECT_GE(stopped, 1);
+}

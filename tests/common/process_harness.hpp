@@ -23,11 +23,14 @@ struct Exit {
 // A packlab process started with `args` in `cwd`; stdout and stderr go to the files named.
 class Background {
 public:
+    // `own_group`: the process leads a process group of its own, as a job started at a terminal
+    // does, so that signal_group() reaches it and its group the way Ctrl-C would.
     Background(const std::vector<std::string>& args, const fs::path& out, const fs::path& err,
-               const fs::path& cwd = fs::current_path())
+               const fs::path& cwd = fs::current_path(), bool own_group = false)
         : m_out(out), m_err(err) {
         m_pid = ::fork();
         if (m_pid == 0) {
+            if (own_group) ::setpgid(0, 0);
             const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
             const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
             if (o < 0 || e < 0 || ::dup2(o, 1) < 0 || ::dup2(e, 2) < 0 || ::chdir(cwd.c_str()) != 0) ::_exit(127);
@@ -74,6 +77,10 @@ public:
 
     void signal(int sig) const {
         if (!m_reaped) ::kill(m_pid, sig);
+    }
+    // To its whole process group (started with own_group), as a terminal's Ctrl-C.
+    void signal_group(int sig) const {
+        if (!m_reaped) ::kill(-m_pid, sig);
     }
 
     Exit wait() {
