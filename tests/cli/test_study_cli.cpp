@@ -146,7 +146,10 @@ TEST(StudyCli, CtrlCAtTheTerminalStopsEveryRunCleanly) {
                 for (const auto& f : fs::directory_iterator(out / "logs")) n += slurp(f.path()).find("VEM blow-up 1/") != std::string::npos;
             return n >= 2;
         };
-        for (int i = 0; i < 2000 && !both_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        // Up to 3 min: under the sanitizers a blow-up step of 6000 particles takes tens of seconds.
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+        while (!both_running() && std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
         ASSERT_TRUE(both_running()) << slurp(root / "a.err");
         p.signal_group(SIGINT);
         const auto e = p.wait();
