@@ -69,6 +69,14 @@ std::vector<Located> assignments(const toml::table& t, const std::string& path, 
     return out;
 }
 
+// A key written as [[NAME]] tables: its array, or a UserError naming the line.
+const toml::array& tables_of(const toml::node& node, const std::string& name, const std::string& path) {
+    const toml::array* list = node.as_array();
+    if (!list || !list->is_array_of_tables())
+        throw UserError(fmt::format("{}:{}: {} must be written as [[{}]] tables", path, line_of(node), name, name));
+    return *list;
+}
+
 void refuse_unknown(const toml::table& t, const std::set<std::string>& allowed, const std::string& path,
                     const std::string& where) {
     for (const auto& [k, node] : t)
@@ -165,11 +173,7 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
         for (const auto& [key, node_ptr] : entries) {
             const toml::node& node = *node_ptr;
             if (key == "except") {
-                const toml::array* list = node.as_array();
-                if (!list || !list->is_array_of_tables())
-                    throw UserError(fmt::format("{}:{}: sweep.except must be written as [[sweep.except]] tables", path,
-                                                line_of(node)));
-                for (const auto& t : *list) excepts.push_back(assignments(*t.as_table(), path, "[[sweep.except]]"));
+                for (const auto& t : tables_of(node, "sweep.except", path)) excepts.push_back(assignments(*t.as_table(), path, "[[sweep.except]]"));
                 continue;
             }
             if (key.find('.') == std::string::npos)
@@ -212,10 +216,7 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
         }
     }
     if (const toml::node* list_node = root.get("points")) {
-        const toml::array* list = list_node->as_array();
-        if (!list || !list->is_array_of_tables())
-            throw UserError(fmt::format("{}:{}: points must be written as [[points]] tables", path, line_of(*list_node)));
-        for (const auto& t : *list) {
+        for (const auto& t : tables_of(*list_node, "points", path)) {
             std::vector<std::pair<std::string, std::string>> values;
             for (const auto& a : assignments(*t.as_table(), path, "[[points]]")) {
                 note_key(a.key, a.line);
@@ -225,10 +226,7 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
         }
     }
     if (const toml::node* fit_node = root.get("fit")) {
-        const toml::array* list = fit_node->as_array();
-        if (!list || !list->is_array_of_tables())
-            throw UserError(fmt::format("{}:{}: fit must be written as [[fit]] tables", path, line_of(*fit_node)));
-        for (const auto& t : *list) {
+        for (const auto& t : tables_of(*fit_node, "fit", path)) {
             const toml::table& f = *t.as_table();
             refuse_unknown(f, {"name", "model", "x", "y", "by", "inverse_y"}, path, "[[fit]]");
             auto text = [&](const char* key, bool required) {
@@ -272,10 +270,7 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
         }
     }
     if (const toml::node* table_node = root.get("table")) {
-        const toml::array* list = table_node->as_array();
-        if (!list || !list->is_array_of_tables())
-            throw UserError(fmt::format("{}:{}: table must be written as [[table]] tables", path, line_of(*table_node)));
-        for (const auto& t : *list) {
+        for (const auto& t : tables_of(*table_node, "table", path)) {
             const toml::table& f = *t.as_table();
             const int line = line_of(f);
             refuse_unknown(f, {"name", "rows", "where", "columns"}, path, "[[table]]");
