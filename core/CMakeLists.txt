@@ -12,6 +12,8 @@ add_library(packlab_core SHARED
   src/scene_run.cpp
   src/run_folder.cpp
   src/study.cpp
+  src/study_toml.cpp
+  src/study_reference.cpp
   src/study_results.cpp
   src/registry.cpp
   src/coordination.cpp

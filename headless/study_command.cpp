@@ -35,6 +35,7 @@ namespace {
 // What a study folder records, so that `--resume DIR` alone continues it.
 constexpr const char* study_file = "study.toml";
 constexpr const char* base_scene_file = "base_scene.toml";
+constexpr const char* reference_file = "reference.toml";  // the study's published values, when it names some
 
 std::string read_file(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -129,7 +130,8 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
     if (resuming) {
         if (!fs::is_regular_file(dir / study_file, ec))
             throw UserError(fmt::format("--resume {}: not a study folder (no {})", dir.string(), study_file));
-        study = load_study((dir / study_file).string(), &registry, (dir / base_scene_file).string());
+        study = load_study((dir / study_file).string(), &registry, (dir / base_scene_file).string(),
+                           fs::is_regular_file(dir / reference_file, ec) ? (dir / reference_file).string() : "");
     } else {
         // Everything is validated before the folder is touched.
         study = load_study(a.study_path, &registry);
@@ -153,6 +155,10 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
         write_file_atomically((dir / base_scene_file).string(), read_file(study.scene_path));
         write_file_atomically((dir / study_file).string(), read_file(a.study_path));
         study.scene_path = (dir / base_scene_file).string();
+        if (!study.reference.path.empty()) {
+            write_file_atomically((dir / reference_file).string(), read_file(study.reference.path));
+            study.reference.path = (dir / reference_file).string();
+        }
     }
     fs::create_directories(dir / "runs", ec);
     fs::create_directories(dir / "logs", ec);

@@ -12,26 +12,15 @@
 #include "packlab/error.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/scene.hpp"
+#include "study_toml.hpp"
 
 namespace fs = std::filesystem;
 
 namespace packlab {
 
+using namespace study_toml;
+
 namespace {
-
-int line_of(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
-
-// A scalar as the TOML literal `--set` takes: 1000, 0.4, "text", true.
-std::string literal(const toml::node& node, const std::string& where) {
-    if (!node.is_value() || node.is_date() || node.is_time() || node.is_date_time())
-        throw UserError(fmt::format("{}: expected a number, a string or a boolean", where));
-    // Numbers in their shortest exact form (0.4, not toml++'s 0.40000000000000002): they name folders.
-    if (const auto* f = node.as_floating_point()) return fmt::format("{}", f->get());
-    if (const auto* i = node.as_integer()) return fmt::format("{}", i->get());
-    std::ostringstream s;
-    node.visit([&](const auto& v) { s << v; });
-    return s.str();
-}
 
 // For folder names: the key's last part and the value, with nothing a path cannot hold.
 std::string label_of(const std::vector<std::pair<std::string, std::string>>& values) {
@@ -45,47 +34,6 @@ std::string label_of(const std::vector<std::pair<std::string, std::string>>& val
         label += (label.empty() ? "" : "_") + part;
     }
     return label.empty() ? "base" : label;
-}
-
-struct Located {
-    std::string key, value;
-    int line = 0;
-};
-
-// A table of "section.key" = value, as in [[sweep.except]] and [[points]].
-std::vector<Located> assignments(const toml::table& t, const std::string& path, const std::string& what) {
-    std::vector<Located> out;
-    std::vector<std::pair<std::string, const toml::node*>> entries;  // in the file's order
-    for (const auto& [k, node] : t) entries.emplace_back(std::string(k.str()), &node);
-    std::stable_sort(entries.begin(), entries.end(),
-                     [](const auto& x, const auto& y) { return line_of(*x.second) < line_of(*y.second); });
-    for (const auto& [key, node_ptr] : entries) {
-        const toml::node& node = *node_ptr;
-        if (key.find('.') == std::string::npos)
-            throw UserError(fmt::format("{}:{}: {} key '{}' must name a scene value as \"section.key\", e.g. "
-                                        "\"protocol.n_void\" (quoted)", path, line_of(node), what, key));
-        out.push_back({key, literal(node, fmt::format("{}:{}: {} '{}'", path, line_of(node), what, key)), line_of(node)});
-    }
-    return out;
-}
-
-// A key written as [[NAME]] tables: its array, or a UserError naming the line.
-const toml::array& tables_of(const toml::node& node, const std::string& name, const std::string& path) {
-    const toml::array* list = node.as_array();
-    if (!list || !list->is_array_of_tables())
-        throw UserError(fmt::format("{}:{}: {} must be written as [[{}]] tables", path, line_of(node), name, name));
-    return *list;
-}
-
-void refuse_unknown(const toml::table& t, const std::set<std::string>& allowed, const std::string& path,
-                    const std::string& where) {
-    for (const auto& [k, node] : t)
-        if (!allowed.count(std::string(k.str()))) {
-            std::string list;
-            for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-            throw UserError(fmt::format("{}:{}: unknown key '{}' in {}; allowed: {}", path, line_of(node),
-                                        printable_excerpt(k.str()), where, list));
-        }
 }
 
 }  // namespace
@@ -105,7 +53,8 @@ std::vector<StudyRun> Study::runs() const {
     return out;
 }
 
-Study load_study(const std::string& path, const Registry* registry, const std::string& scene_path) {
+Study load_study(const std::string& path, const Registry* registry, const std::string& scene_path,
+                 const std::string& reference_path) {
     std::error_code ec;
     if (fs::is_directory(path, ec))
         throw UserError(fmt::format("{}: is a folder, not a study file{}", path,
@@ -123,7 +72,7 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
     refuse_unknown(root, {"study", "sweep", "points", "fit", "table"}, path, "the study file");
     const toml::table* head = root["study"].as_table();
     if (!head) throw UserError(fmt::format("{}: needs a [study] table with scene = \"...\" and seeds = [...]", path));
-    refuse_unknown(*head, {"name", "scene", "seeds"}, path, "[study]");
+    refuse_unknown(*head, {"name", "scene", "seeds", "reference"}, path, "[study]");
 
     Study study;
     study.path = path;
@@ -139,6 +88,18 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
                            : (fs::path(path).parent_path() / scene->as_string()->get()).lexically_normal().string();
     if (!fs::is_regular_file(study.scene_path, ec))
         throw UserError(fmt::format("{}:{}: [study] scene: {} is not a file", path, line_of(*scene), study.scene_path));
+    if (const toml::node* reference = head->get("reference")) {
+        if (!reference->is_string())
+            throw UserError(fmt::format("{}:{}: [study] reference must be a file name (published values to compare "
+                                        "with, relative to the study file)", path, line_of(*reference)));
+        const std::string file =
+            !reference_path.empty()
+                ? reference_path
+                : (fs::path(path).parent_path() / reference->as_string()->get()).lexically_normal().string();
+        if (!fs::is_regular_file(file, ec))
+            throw UserError(fmt::format("{}:{}: [study] reference: {} is not a file", path, line_of(*reference), file));
+        study.reference = load_study_reference(file);
+    }
     const toml::node* seeds = head->get("seeds");
     const toml::array* seed_list = seeds ? seeds->as_array() : nullptr;
     if (!seed_list || seed_list->empty())

@@ -12,6 +12,7 @@
 #include "packlab/error.hpp"
 #include "packlab/run_folder.hpp"
 #include "packlab/study_fits.hpp"
+#include "packlab/study_reference.hpp"
 
 namespace fs = std::filesystem;
 
@@ -101,27 +102,49 @@ std::map<double, std::vector<StudyPoint>> curves(const Study& study, const std::
 }  // namespace
 
 std::string study_table_csv(const Study& study, const std::vector<PointSummary>& points, const StudyTableSpec& table) {
-    std::vector<std::pair<double, std::string>> rows;
+    std::vector<const PointSummary*> shown;
     for (const auto& s : points) {
         if (s.runs.empty()) continue;
         const SweepPoint& p = study.points[s.point];
         const bool passes = std::all_of(table.where.begin(), table.where.end(), [&](const auto& w) {
             return std::find(p.values.begin(), p.values.end(), w) != p.values.end();
         });
-        const auto key = swept_value(p, table.rows);
-        if (!passes || !key) continue;
-        std::string row = fmt::format("{},{}", *key, s.runs.size());
-        for (const auto& c : table.columns) {
-            const auto v = s.values.find(c);
-            row += v == s.values.end() ? std::string(",,") : fmt::format(",{},{}", v->second.mean, v->second.sd);
-        }
-        rows.emplace_back(*key, row + "\n");
+        if (passes && swept_value(p, table.rows)) shown.push_back(&s);
     }
-    std::stable_sort(rows.begin(), rows.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::stable_sort(shown.begin(), shown.end(), [&](const PointSummary* x, const PointSummary* y) {
+        return *swept_value(study.points[x->point], table.rows) < *swept_value(study.points[y->point], table.rows);
+    });
+    // A column gets the published value beside ours when the reference has one for any row.
+    std::vector<bool> referenced;
+    for (const auto& c : table.columns)
+        referenced.push_back(std::any_of(shown.begin(), shown.end(), [&](const PointSummary* s) {
+            return reference_value(study.reference, study.points[s->point].values, c) != nullptr;
+        }));
     std::string csv = table.rows + ",n";
-    for (const auto& c : table.columns) csv += "," + c + "," + c + "_sd";
+    for (std::size_t i = 0; i < table.columns.size(); ++i) {
+        const std::string& c = table.columns[i];
+        csv += "," + c + "," + c + "_sd";
+        if (referenced[i]) csv += "," + c + "_paper," + c + "_vs_paper";
+    }
     csv += "\n";
-    for (const auto& r : rows) csv += r.second;
+    for (const PointSummary* s : shown) {
+        const SweepPoint& p = study.points[s->point];
+        csv += fmt::format("{},{}", *swept_value(p, table.rows), s->runs.size());
+        for (std::size_t i = 0; i < table.columns.size(); ++i) {
+            const auto v = s->values.find(table.columns[i]);
+            csv += v == s->values.end() ? std::string(",,") : fmt::format(",{},{}", v->second.mean, v->second.sd);
+            if (!referenced[i]) continue;
+            const ReferenceValue* r = reference_value(study.reference, p.values, table.columns[i]);
+            if (!r)
+                csv += ",,";
+            else if (v == s->values.end())
+                csv += fmt::format(",{},", r->value);
+            else
+                csv += fmt::format(",{},{}", r->value,
+                                   compare_with_reference(r->value, v->second.mean, v->second.sd, v->second.n).verdict);
+        }
+        csv += "\n";
+    }
     return csv;
 }
 
@@ -273,6 +296,8 @@ std::string study_json(const Study& study, const std::vector<PointSummary>& poin
     j["scene"] = study.scene_path;
     j["seeds"] = study.seeds;
     j["keys"] = study.keys;
+    if (!study.reference.path.empty())
+        j["reference"] = {{"file", study.reference.path}, {"source", study.reference.source}};
     j["points"] = nlohmann::ordered_json::array();
     for (const auto& s : points) {
         nlohmann::ordered_json p;
@@ -288,6 +313,26 @@ std::string study_json(const Study& study, const std::vector<PointSummary>& poin
             p["mean"][name] = a.mean;
             p["sd"][name] = a.sd;
         }
+        // The published values for this point, each beside ours with the seeds' spread as the yardstick.
+        nlohmann::ordered_json ref = nlohmann::ordered_json::object();
+        for (const auto& r : study.reference.values) {
+            if (ref.contains(r.scalar) || reference_value(study.reference, study.points[s.point].values, r.scalar) != &r)
+                continue;
+            nlohmann::ordered_json e;
+            e["value"] = r.value;
+            e["table"] = r.table;
+            const auto ours = s.values.find(r.scalar);
+            if (ours != s.values.end()) {
+                const auto c = compare_with_reference(r.value, ours->second.mean, ours->second.sd, ours->second.n);
+                e["z"] = c.z ? nlohmann::ordered_json(*c.z) : nlohmann::ordered_json(nullptr);
+                e["verdict"] = c.verdict;
+            } else {
+                e["z"] = nullptr;
+                e["verdict"] = "not computed by these runs";
+            }
+            ref[r.scalar] = std::move(e);
+        }
+        if (!ref.empty()) p["reference"] = std::move(ref);
         j["points"].push_back(std::move(p));
     }
     auto fits = nlohmann::ordered_json::parse(fits_json, nullptr, false);

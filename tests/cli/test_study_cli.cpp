@@ -39,7 +39,13 @@ int count_of(const std::string& text, const std::string& what) {
 
 TEST(StudyCli, AStoppedStudyResumesWithoutRerunningFinishedRunsAndAggregates) {
     const fs::path root = packlab::testing::fresh_dir("study_cli", "resume");
-    std::ofstream(root / "tiny.toml") << tiny_study();
+    // With a reference file of published values (here made up: CN 4.5 at N_V = 150) and a table
+    // that shows the CN: the table gains its _paper column, from the folder's recorded copy of the
+    // reference, which the resume below reads after the original is gone.
+    std::string text = tiny_study("[[table]]\nname = \"cn\"\nrows = \"protocol.n_void\"\ncolumns = [\"vem.cn\"]\n");
+    text.replace(text.find("[sweep]"), 0, "reference = \"ref.toml\"\n");
+    std::ofstream(root / "tiny.toml") << text;
+    std::ofstream(root / "ref.toml") << "[[value]]\ntable = \"made up\"\nwhere = {\"protocol.n_void\" = 150}\n\"vem.cn\" = 4.5\n";
     const fs::path out = root / "out";
     {
         Background p({"study", (root / "tiny.toml").string(), "-o", out.string(), "--no-report"}, root / "a.out",
@@ -64,6 +70,8 @@ TEST(StudyCli, AStoppedStudyResumesWithoutRerunningFinishedRunsAndAggregates) {
         return n;
     };
     const int starts_before = starts();
+    fs::remove(root / "ref.toml");
+    ASSERT_TRUE(fs::is_regular_file(out / "reference.toml"));
 
     ASSERT_EQ(run_packlab("study --resume " + shell_quote(out.string()) + " --no-report", root), 0)
         << slurp(root / "stderr.txt");
@@ -78,6 +86,12 @@ TEST(StudyCli, AStoppedStudyResumesWithoutRerunningFinishedRunsAndAggregates) {
     EXPECT_NE(json.find("\"protocol.n_void\": 150"), std::string::npos) << json;
     EXPECT_NE(json.find("\"pore_size.a\""), std::string::npos);
     EXPECT_NE(json.find("\"vem.cn\""), std::string::npos);
+    const std::string cn_table = slurp(out / "cn.csv");
+    EXPECT_EQ(cn_table.substr(0, cn_table.find('\n')), "protocol.n_void,n,vem.cn,vem.cn_sd,vem.cn_paper,vem.cn_vs_paper");
+    EXPECT_NE(cn_table.find("\n150,2,"), std::string::npos) << cn_table;
+    EXPECT_NE(cn_table.find(",4.5,"), std::string::npos) << cn_table;   // the published value, at N_V = 150 only
+    EXPECT_NE(cn_table.find("\n300,2,"), std::string::npos) << cn_table;
+    EXPECT_EQ(cn_table.substr(cn_table.find("\n300,2,")).find("4.5"), std::string::npos) << cn_table;
     // Each run is an ordinary run folder: analyze takes its packing.
     EXPECT_EQ(run_packlab("analyze " + shell_quote((out / "runs" / "n_void=150-s1" / "packing.packing").string()) +
                               " --metric coordination -o " + shell_quote((root / "a").string()),
@@ -91,6 +105,7 @@ TEST(StudyCli, AStoppedStudyResumesWithoutRerunningFinishedRunsAndAggregates) {
         << slurp(root / "stdout.txt");
     EXPECT_EQ(starts() - starts_before, 4 - finished_before);
     // A new study into the same folder is refused, with the way on.
+    std::ofstream(root / "ref.toml") << "[[value]]\ntable = \"made up\"\nwhere = {\"protocol.n_void\" = 150}\n\"vem.cn\" = 4.5\n";
     EXPECT_EQ(run_packlab("study " + shell_quote((root / "tiny.toml").string()) + " -o " + shell_quote(out.string()), root),
               2);
     EXPECT_NE(slurp(root / "stderr.txt").find("holds a study already"), std::string::npos) << slurp(root / "stderr.txt");

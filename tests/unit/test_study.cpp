@@ -68,7 +68,7 @@ TEST(Study, TheSweepIsTheProductLessItsExceptionsPlusItsPoints) {
 TEST(Study, BadStudyFilesAreOneLineErrorsNamingTheLine) {
     const std::string f = (dir() / "s.toml").string();
     EXPECT_EQ(error_of("[study]\nname = \"t\"\nscene = \"base.toml\"\nseeds = [1]\nlabel = 3\n[sweep]\n\"a.b\" = [1]\n"),
-              f + ":5: unknown key 'label' in [study]; allowed: name, scene, seeds");
+              f + ":5: unknown key 'label' in [study]; allowed: name, reference, scene, seeds");
     EXPECT_EQ(error_of(head + "[sweep]\nn_void = [1, 2]\n"),
               f + ":6: [sweep] key 'n_void' must name a scene value as \"section.key\", e.g. \"protocol.n_void\" (quoted)");
     EXPECT_EQ(error_of(head + "[sweep]\n\"protocol.n_void\" = []\n"),
@@ -185,4 +185,74 @@ TEST(StudyTables, ATableShowsTheFilteredPointsSortedWithMeanAndSd) {
     }
     EXPECT_EQ(packlab::study_table_csv(s, points, s.tables[0]),
               "protocol.n_void,n,m.y,m.y_sd,m.z,m.z_sd\n10,2,1,0.5,-10,0.25\n20,2,2,0.5,,\n30,2,3,0.5,-30,0.25\n");
+}
+
+// The published values of a reference file beside ours: a table column with a published value at
+// any row gains COLUMN_paper and COLUMN_vs_paper; a row without one leaves both empty; a column
+// without any gains nothing. The verdict's z is (mean - published) / (sd sqrt(1 + 1/n)) (the
+// published value read as one more realisation): at n = 2, sd = 0.5 and a gap of 0.5 that is
+// 0.5 / (0.5 sqrt(1.5)) = 0.816..., within; a gap of 2 is 3.27, beyond.
+TEST(StudyReference, PublishedValuesStandBesideOursWithTheSeedNoiseAsYardstick) {
+    std::ofstream(dir() / "ref.toml") << "[reference]\nsource = \"a paper\"\n"
+                                         "[[value]]\ntable = \"Table 2\"\n"
+                                         "where = {\"protocol.volume_fraction\" = 0.40, \"protocol.n_void\" = 10}\n"
+                                         "\"m.y\" = 0.5\n"
+                                         "[[value]]\ntable = \"Table 2\"\n"
+                                         "where = {\"protocol.volume_fraction\" = 0.4, \"protocol.n_void\" = 30}\n"
+                                         "\"m.y\" = 1\n";
+    const Study s = study_from("[study]\nname = \"t\"\nscene = \"base.toml\"\nseeds = [1, 2]\nreference = \"ref.toml\"\n"
+                               "[sweep]\n\"protocol.volume_fraction\" = [0.4]\n\"protocol.n_void\" = [30, 10, 20]\n"
+                               "[[table]]\nname = \"t2\"\nrows = \"protocol.n_void\"\ncolumns = [\"m.y\", \"m.z\"]\n");
+    ASSERT_EQ(s.reference.values.size(), 2u);
+    EXPECT_EQ(s.reference.source, "a paper");
+    std::vector<packlab::PointSummary> points(s.points.size());
+    for (std::size_t p = 0; p < points.size(); ++p) {
+        points[p].point = p;
+        points[p].runs = {"r1", "r2"};
+        const double n = std::stod(s.points[p].values[1].second);
+        points[p].values["m.y"] = {n / 10, 0.5, 2};
+        points[p].values["m.z"] = {-n, 0.25, 2};
+    }
+    EXPECT_EQ(packlab::study_table_csv(s, points, s.tables[0]),
+              "protocol.n_void,n,m.y,m.y_sd,m.y_paper,m.y_vs_paper,m.z,m.z_sd\n"
+              "10,2,1,0.5,0.5,within seed noise (z = +0.8),-10,0.25\n"
+              "20,2,2,0.5,,,-20,0.25\n"
+              "30,2,3,0.5,1,beyond seed noise (z = +3.3),-30,0.25\n");
+    const std::string json = packlab::study_json(s, points, "{}");
+    EXPECT_NE(json.find("\"reference\": {\n        \"m.y\": {\n          \"value\": 0.5,\n          \"table\": \"Table 2\""),
+              std::string::npos)
+        << json;
+    EXPECT_NE(json.find("\"verdict\": \"beyond seed noise (z = +3.3)\""), std::string::npos) << json;
+
+    const auto one_seed = packlab::compare_with_reference(0.5, 1.0, 0.0, 1);
+    EXPECT_FALSE(one_seed.z.has_value());
+    EXPECT_EQ(one_seed.verdict, "seed noise unknown (one seed)");
+    EXPECT_NEAR(*packlab::compare_with_reference(0.5, 1.0, 0.5, 2).z, 0.5 / (0.5 * std::sqrt(1.5)), 1e-12);
+}
+
+TEST(StudyReference, BadReferenceFilesAreOneLineErrors) {
+    const std::string r = (dir() / "ref.toml").string();
+    auto with_reference = [&](const std::string& text) {
+        std::ofstream(dir() / "ref.toml") << text;
+        return error_of("[study]\nname = \"t\"\nscene = \"base.toml\"\nseeds = [1]\nreference = \"ref.toml\"\n"
+                        "[sweep]\n\"protocol.n_void\" = [1, 2]\n");
+    };
+    EXPECT_EQ(with_reference("[[value]]\nwhere = {\"protocol.n_void\" = 1}\n\"m.y\" = 1\n"),
+              r + ":1: [[value]] needs table = \"...\": where in the source the values are (e.g. \"Table 2\")");
+    EXPECT_EQ(with_reference("[[value]]\ntable = \"T\"\n\"m.y\" = 1\n"),
+              r + ":1: [[value]] needs where = {\"section.key\" = value, ...}: the study point the values belong to");
+    EXPECT_EQ(with_reference("[[value]]\ntable = \"T\"\nwhere = {\"protocol.n_void\" = 1}\n\"m.y\" = \"big\"\n"),
+              r + ":4: [[value]] \"m.y\" must be a finite number");
+    EXPECT_EQ(with_reference("[[value]]\ntable = \"T\"\nwhere = {\"protocol.n_void\" = 1}\n\"m.y\" = nan\n"),
+              r + ":4: [[value]] \"m.y\" must be a finite number");
+    EXPECT_EQ(with_reference("[[value]]\ntable = \"T\"\nwhere = {\"protocol.n_void\" = 1}\ny = 2\n"),
+              r + ":4: [[value]] key 'y' must name a study scalar as \"METRIC.NAME\" (quoted), e.g. \"pore_size.a\"");
+    EXPECT_EQ(with_reference("[[value]]\ntable = \"T\"\nwhere = {\"protocol.n_void\" = 1}\n\"m.y\" = 1\n"
+                             "[[value]]\ntable = \"T\"\nwhere = {\"protocol.n_void\" = 1}\n\"m.y\" = 2\n"),
+              r + ":8: [[value]] \"m.y\" is given twice for the same point");
+    EXPECT_EQ(with_reference("[refs]\n"), r + ":1: unknown key 'refs' in the reference file; allowed: reference, value");
+    fs::remove(dir() / "ref.toml");
+    EXPECT_EQ(error_of("[study]\nname = \"t\"\nscene = \"base.toml\"\nseeds = [1]\nreference = \"ref.toml\"\n"
+                       "[sweep]\n\"protocol.n_void\" = [1, 2]\n"),
+              (dir() / "s.toml").string() + ":5: [study] reference: " + r + " is not a file");
 }

@@ -6,6 +6,7 @@
 //   name = "paper"
 //   scene = "../scenes/paper/base.toml"   # relative to the study file
 //   seeds = [1, 2, 3]
+//   reference = "paper_reference.toml"    # optional: published values to compare with (study_reference.hpp)
 //   [sweep]
 //   "protocol.n_void" = [1000, 2000]
 //   "protocol.volume_fraction" = [0.40, 0.45]
@@ -35,6 +36,7 @@
 #include <vector>
 
 #include "packlab/registry.hpp"
+#include "packlab/study_reference.hpp"
 
 namespace packlab {
 
@@ -77,6 +79,7 @@ struct Study {
     std::vector<SweepPoint> points;
     std::vector<StudyFitSpec> fits;
     std::vector<StudyTableSpec> tables;
+    StudyReference reference;  // reference.path is "" when [study] names none
     // The seed keys set on every run: "scene.seed" always, "protocol.seed" when the scene's
     // protocol has one (the VEM's placement seed), so that each seed is a new realisation.
     std::vector<std::string> seed_keys = {"scene.seed"};
@@ -88,7 +91,9 @@ struct Study {
 // missing scene) are UserErrors naming the file and line. With `registry`, every run's scene is
 // then loaded with its overrides, so that a bad key or value is refused, naming the study file's
 // line, before anything runs.
-// `scene_path`, when given, replaces the file's [study] scene (a study folder's recorded copy).
-Study load_study(const std::string& path, const Registry* registry, const std::string& scene_path = "");
+// `scene_path` and `reference_path`, when given, replace the file's [study] scene and reference
+// (a study folder's recorded copies).
+Study load_study(const std::string& path, const Registry* registry, const std::string& scene_path = "",
+                 const std::string& reference_path = "");
 
 }  // namespace packlab

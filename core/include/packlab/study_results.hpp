@@ -45,11 +45,13 @@ std::string study_fits_json(const Study& study, const std::vector<PointSummary>&
 
 // A [[table]] as CSV: the rows key, n, then each column's mean and sd ("COLUMN", "COLUMN_sd"),
 // one row per point with runs that passes `where`, sorted by the rows key. A scalar a point
-// lacks is an empty cell.
+// lacks is an empty cell. A column with a published value (the study's reference) at any row is
+// followed by COLUMN_paper and COLUMN_vs_paper (compare_with_reference's verdict).
 std::string study_table_csv(const Study& study, const std::vector<PointSummary>& points, const StudyTableSpec& table);
 
 // study.json: {"study", "scene", "seeds", "keys", "points": [{"set", "runs", "unfinished", "n",
-// "mean", "sd"}], "fits": FITS}. `fits_json` is a JSON object's text ("{}" when there are none).
+// "mean", "sd", and "reference" where the study's reference has values for the point}],
+// "reference": {"file", "source"} when the study has one, "fits": FITS}. `fits_json` is a JSON object's text ("{}" when there are none).
 std::string study_json(const Study& study, const std::vector<PointSummary>& points, const std::string& fits_json);
 
 }  // namespace packlab
