@@ -1,7 +1,8 @@
 // Google Benchmark of packlab::Engine on the peer workloads (shared/bench/peers: dense.data and
 // loose.data, 16000 bidisperse spheres), in particle-steps per second. See bench/README.md.
 //
-// Benchmarks: engine/<workload>/<model>/steps:<N>/threads:<T>
+// Benchmarks: engine/<workload>/<model>/steps:<N>/threads:<T>, and neighbor_build/<workload>/threads:<T>
+// (one build_neighbor_list call on the workload, as every rebuild makes it).
 //   workload  dense | loose
 //   model     peer  = the LAMMPS gran/hooke model of lammps_bench.lmp (K = 1e4, gamma_n = 50, no local damping)
 //             local = ours: local damping alpha = 0.7, no viscous normal damping
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "packlab/engine.hpp"
+#include "packlab/neighbor_list.hpp"
 #include "packlab/scene.hpp"
 #include "packlab/simulation.hpp"
 
@@ -92,6 +94,33 @@ void bm_engine(benchmark::State& st, const std::string& name, bool local, std::i
     st.SetLabel(local ? "local damping 0.7" : "peer model: gamma_n 50");
 }
 
+// The neighbour-list build on its own (build_neighbor_list, as Engine::rebuild calls it) on the
+// workload's particles in the order the engine keeps them (sorted by cell at construction).
+void bm_neighbor_build(benchmark::State& st, const std::string& name, int threads) {
+    std::optional<Workload> w;
+    try {
+        w = load(name, false);
+    } catch (const std::exception& e) {
+        st.SkipWithError(e.what());
+        return;
+    }
+    omp_set_num_threads(threads);
+    const packlab::Engine engine(w->scene.engine, w->state);
+    const packlab::State& s = engine.state();
+    packlab::PairTable pairs;
+    pairs.n_species = static_cast<int>(w->scene.engine.species.size());
+    pairs.listed.assign(static_cast<std::size_t>(pairs.n_species * pairs.n_species), 0);
+    for (std::size_t p = 0; p < pairs.listed.size(); ++p) pairs.listed[p] = w->scene.engine.laws[p].present ? 1 : 0;
+    packlab::NeighborList list;
+    for (auto _ : st) {
+        packlab::build_neighbor_list(s, engine.box(), w->scene.engine.skin, pairs, list, threads > 1);
+        benchmark::DoNotOptimize(list.neighbors.data());
+    }
+    st.counters["pairs"] = static_cast<double>(list.pair_count());
+    st.counters["particles_per_s"] =
+        benchmark::Counter(static_cast<double>(s.size()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // OpenMP's default spin-waiting is ~10x slower when another process holds the other core
 // (shared/docs/PERFORMANCE.md); libgomp reads OMP_WAIT_POLICY when it is loaded, so set it by
 // re-executing ourselves, like the packlab CLI does. A user's own setting wins.
@@ -130,6 +159,14 @@ int main(int argc, char** argv) {
                     ->UseRealTime()
                     ->MeasureProcessCPUTime();
             }
+    for (const char* name : {"dense", "loose"})
+        for (const int threads : {1, 2}) {
+            const std::string id = std::string("neighbor_build/") + name + "/threads:" + std::to_string(threads);
+            benchmark::RegisterBenchmark(id.c_str(), bm_neighbor_build, std::string(name), threads)
+                ->Unit(benchmark::kMillisecond)
+                ->UseRealTime()
+                ->MeasureProcessCPUTime();
+        }
     benchmark::Initialize(&n_args, args.data());
     if (benchmark::ReportUnrecognizedArguments(n_args, args.data())) return 1;
     benchmark::RunSpecifiedBenchmarks();

@@ -4,6 +4,10 @@ add_library(packlab_core SHARED
   src/state.cpp
   src/neighbor_list.cpp
   src/engine.cpp
+  src/force_kernel.cpp
+  src/grouped_list.cpp
+  src/simd_forces_avx2.cpp
+  src/simd_forces_avx512.cpp
   src/placement.cpp
   src/packing_io.cpp
   src/schema.cpp
@@ -26,6 +30,14 @@ add_library(packlab_core SHARED
   src/least_squares.cpp
   src/study_fits.cpp
 )
+# The vector force kernels are compiled for their instruction sets alone and chosen at run time
+# (force_kernel.cpp), so the library stays portable. No fused multiply-add anywhere in the force
+# and step code: the scalar and vector paths must round alike to give bit-identical results,
+# whatever -march a build uses. (-Wno-maybe-uninitialized: g++ 12 warns inside its own
+# intrinsic headers, whose _mm*_undefined_pd initialise a variable from itself.)
+set_source_files_properties(src/simd_forces_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")
+set_source_files_properties(src/simd_forces_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-ffp-contract=off;-Wno-maybe-uninitialized")
+set_source_files_properties(src/engine.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 target_include_directories(packlab_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

@@ -18,6 +18,7 @@
 #include "packlab/error.hpp"
 #include "packlab/json.hpp"
 #include "packlab/result_io.hpp"
+#include "packlab/force_kernel.hpp"
 #include "packlab/version.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/plugin_loader.hpp"
@@ -352,6 +353,17 @@ int main(int argc, char** argv) {
     if (!(argc > 1 && std::string(argv[1]) == "render")) ensure_passive_wait(argv);
     CLI::App app{"packlab: porous random sphere packings by void expansion, and their degree of heterogeneity"};
     app.require_subcommand(1);
+    // The force kernel is part of the version: it is what this binary runs on this CPU.
+    app.set_version_flag("--version", [] {
+        std::string kernel;
+        try {
+            kernel = fmt::format("{} (frictionless scenes; friction runs the scalar loop)",
+                                 packlab::force_kernel_name(packlab::selected_force_kernel()));
+        } catch (const packlab::UserError& e) {
+            kernel = fmt::format("none ({})", e.what());
+        }
+        return fmt::format("packlab {}\nforce kernel: {}", packlab::version(), kernel);
+    });
     std::vector<std::string> plugin_files;
     app.add_option("--plugin", plugin_files,
                    "load this plugin (*.packlab.so) before PACKLAB_PLUGIN_PATH and the installed ones (repeatable)");

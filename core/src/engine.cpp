@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <omp.h>
 #include <stdexcept>
 
 #include "packlab/error.hpp"
 #include "packlab/units.hpp"
+#include "simd_forces.hpp"
 
 namespace packlab {
 
@@ -59,6 +61,7 @@ Engine::Engine(EngineConfig config, State state) : m_config(std::move(config)), 
     }
     compute_pair_tables();
     if (m_shear && !m_state.has_rotation()) m_state.enable_rotation();
+    m_kernel = m_shear ? ForceKernel::scalar : selected_force_kernel();
     radii_changed();
 }
 
@@ -90,6 +93,14 @@ void Engine::compute_pair_tables() {
             if (law.friction > 0.0 && m_ks[p] > 0.0) m_shear = true;
             if (law.viscous_normal > 0.0) m_viscous_normal = true;
         }
+    // One law for every listed pair lets the vector kernels broadcast it instead of looking it up.
+    m_uniform_law = true;
+    std::size_t first = n2;
+    for (std::size_t p = 0; p < n2; ++p) {
+        if (!m_pairs.listed[p]) continue;
+        if (first == n2) first = p;
+        else if (m_kn[p] != m_kn[first] || m_gamma[p] != m_gamma[first]) m_uniform_law = false;
+    }
 }
 
 void Engine::radii_changed() {
@@ -179,6 +190,9 @@ void Engine::rebuild() {
             }
         }
     }
+    if (m_kernel != ForceKernel::scalar)
+        group_neighbor_list(m_list, m_kernel == ForceKernel::avx512 ? 8 : 4,
+                            m_uniform_law ? nullptr : m_state.species.data(), m_ns, m_grouped);
     m_x0 = m_state.x; m_y0 = m_state.y; m_z0 = m_state.z; m_r0 = m_state.radius;
     refresh_bodies();
     m_disp = 0.0;
@@ -233,8 +247,37 @@ void Engine::step_kernel() {
     const PeriodicBox box = m_box;
     double max_disp = 0.0;
 
+    simd::ForceInput vec;
+    if (!Shear && m_kernel != ForceKernel::scalar) {
+        vec.n = n;
+        vec.x = x; vec.y = y; vec.z = z; vec.r = r; vec.vx = vx; vec.vy = vy; vec.vz = vz; vec.m = m; vec.id = id;
+        vec.body = &body[0].x;
+        vec.list = {m_grouped.start.data(), m_grouped.rows.data(), m_grouped.count.data(), m_grouped.slots.data(),
+                    m_grouped.pair.empty() ? nullptr : m_grouped.pair.data()};
+        // With one law, entry 0 holds it (pair types then all read index 0).
+        std::size_t first = 0;
+        while (m_uniform_law && first + 1 < m_pairs.listed.size() && !m_pairs.listed[first]) ++first;
+        vec.kn = kn + (m_uniform_law ? first : 0);
+        vec.gamma = gamma + (m_uniform_law ? first : 0);
+        vec.pair_types = m_ns * m_ns;
+        vec.viscous = Viscous;
+        vec.edge = box.edge();
+        vec.fx = fx; vec.fy = fy; vec.fz = fz;
+    }
+    const std::int64_t groups = m_grouped.groups();
+    const bool avx512 = m_kernel == ForceKernel::avx512;
+
 #pragma omp parallel if (runs_parallel())
     {
+        if (!Shear && m_kernel != ForceKernel::scalar) {
+            // The vector kernel over this thread's share of the groups (as schedule(static) would
+            // split them); each particle's force is independent of the split.
+            const std::int64_t nth = omp_get_num_threads(), tid = omp_get_thread_num();
+            const std::int64_t g0 = groups * tid / nth, g1 = groups * (tid + 1) / nth;
+            if (avx512) simd::forces_avx512(vec, g0, g1);
+            else simd::forces_avx2(vec, g0, g1);
+#pragma omp barrier
+        } else {
 #pragma omp for schedule(static)
         for (std::int64_t i = 0; i < n; ++i) {
             const Body bi = body[i];
@@ -319,6 +362,7 @@ void Engine::step_kernel() {
             fx[i] = fxi; fy[i] = fyi; fz[i] = fzi;
             if constexpr (Shear) { tx[i] = txi; ty[i] = tyi; tz[i] = tzi; }
         }
+        }  // scalar loop
         // Every force is known: now damp and move (central differences: v at half steps).
 #pragma omp for schedule(static) reduction(max : max_disp)
         for (std::int64_t i = 0; i < n; ++i) {
@@ -472,6 +516,12 @@ std::vector<std::string> Engine::effects() const {
     out.push_back(fmt::format("central-difference integrator, time step {} reduced ({})", m_dt,
                               m_config.fixed_time_step > 0.0 ? "fixed by the scene"
                                                              : fmt::format("automatic, safety {}", m_config.safety)));
+    out.push_back(m_kernel == ForceKernel::scalar
+                      ? std::string(m_shear ? "scalar force loop (friction: the vector kernels have no shear springs)"
+                                            : "scalar force loop")
+                      : fmt::format("{} force kernel, {} particles per vector (PACKLAB_KERNEL=scalar forces the "
+                                    "scalar loop; the results are bit-identical)",
+                                    force_kernel_name(m_kernel), m_kernel == ForceKernel::avx512 ? 8 : 4));
     out.push_back(fmt::format("full Verlet list, skin {} (reduced){}", m_config.skin,
                               m_config.sort_spatially ? ", particles sorted by cell at each rebuild" : ""));
     out.push_back(runs_parallel()

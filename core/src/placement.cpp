@@ -103,7 +103,10 @@ bool place_random(State& state, const PeriodicBox& box, const std::vector<Placem
 double estimated_memory_bytes(std::int64_t particles, int engine_copies, bool rotation) {
     constexpr double neighbours = 16;
     const double state = 108.0 + (rotation ? 48.0 : 0.0);
-    const double engine = 4 * 8.0 + 64.0 + neighbours * (4.0 + 8.0 + (rotation ? 24.0 : 0.0)) + 4.0;
+    double engine = 4 * 8.0 + 64.0 + neighbours * (4.0 + 8.0 + (rotation ? 24.0 : 0.0)) + 4.0;
+    // Frictionless runs also keep the list regrouped for the vector force kernel: a slot index and a
+    // pair type per neighbour, padded to the longest row of each group (about 1.5x), and counts.
+    if (!rotation) engine += 1.5 * neighbours * 8.0 + 6.0;
     // The placement's cell grid: about two cells per particle (a vector header each) and the
     // cell entries on the heap.
     const double placement = 2 * 24.0 + 32.0;

@@ -87,10 +87,11 @@ inline std::string shell_quote(const std::string& s) {
     return out + "'";
 }
 
-// Runs `packlab ARGS` with no DISPLAY; stdout and stderr go to DIR/stdout.txt and DIR/stderr.txt.
+// Runs `packlab ARGS` with no DISPLAY (and ENV, "NAME=value ...", added to its environment);
+// stdout and stderr go to DIR/stdout.txt and DIR/stderr.txt.
 // Returns the exit code (-1 if it did not exit normally).
-inline int run_packlab(const std::string& args, const fs::path& dir) {
-    const std::string cmd = "env -u DISPLAY " + packlab_executable() + " " + args + " > " +
+inline int run_packlab(const std::string& args, const fs::path& dir, const std::string& env = "") {
+    const std::string cmd = "env -u DISPLAY " + env + " " + packlab_executable() + " " + args + " > " +
                             shell_quote((dir / "stdout.txt").string()) + " 2> " + shell_quote((dir / "stderr.txt").string());
     const int status = std::system(cmd.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;

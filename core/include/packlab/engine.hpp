@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "packlab/box.hpp"
+#include "packlab/force_kernel.hpp"
 #include "packlab/neighbor_list.hpp"
 #include "packlab/state.hpp"
 
@@ -84,6 +85,9 @@ public:
     bool has_viscous_normal() const { return m_viscous_normal; }
     // The effects that were built, for the run log ("simulate only what the scene calls for").
     std::vector<std::string> effects() const;
+    // The contact-force loop in use: a vector kernel (selected_force_kernel()) for frictionless
+    // scenes, the scalar loop with friction (no vector kernel has shear springs).
+    ForceKernel force_kernel() const { return m_kernel; }
     // Shear-force history slots (allocated only with friction): for tests.
     std::size_t history_slots() const { return m_shear_x.size(); }
 
@@ -106,6 +110,10 @@ private:
     int m_ns = 0;
     std::vector<double> m_kn, m_ks, m_gamma, m_mu;   // per species pair, contact (series) values
     bool m_shear = false, m_viscous_normal = false;
+    bool m_uniform_law = false;   // every listed pair has the same K_n and gamma_n
+    ForceKernel m_kernel = ForceKernel::scalar;
+    // The list regrouped for the vector kernel (empty with the scalar one), rebuilt with m_list.
+    GroupedNeighborList m_grouped;
     // Shear force on i from each listed neighbour (parallel to m_list.neighbors), with the
     // neighbour's stable id so the history survives rebuilds and reordering.
     std::vector<double> m_shear_x, m_shear_y, m_shear_z;

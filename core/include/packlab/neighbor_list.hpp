@@ -18,6 +18,22 @@ struct NeighborList {
     std::size_t pair_count() const { return neighbors.size() / 2; }
 };
 
+// The same list regrouped for the vector force loops (core/src/simd_forces.hpp): `width`
+// consecutive particles per group, their rows interleaved lane by lane. The m-th neighbour of
+// particle g*width + l is slots[start[g] + m*width + l] for m < count[g*width + l]; rows[g] is the
+// largest count in group g; count is padded with zeros to whole groups, and padding slots hold 0.
+// pair (empty unless asked for) holds each slot's pair type species_i * n_species + species_j.
+struct GroupedNeighborList {
+    int width = 1;
+    std::vector<std::int32_t> start, rows, count, slots, pair;
+    std::int64_t groups() const { return static_cast<std::int64_t>(rows.size()); }
+};
+
+// Regroup `list` into groups of `width` particles, keeping each row's order; with `species`
+// non-null also fill `pair`.
+void group_neighbor_list(const NeighborList& list, int width, const int* species, int n_species,
+                         GroupedNeighborList& out);
+
 // Which species pairs have a contact law: listed[a * n_species + b]. Pairs without one are never
 // listed, so they cost nothing in the force loop.
 struct PairTable {

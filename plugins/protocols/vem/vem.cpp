@@ -531,13 +531,13 @@ void Vem::run(ProtocolContext& ctx) {
     for (const auto& w : warnings) warn_json += (warn_json.size() > 1 ? ", " : "") + json_string(w);
     warn_json += "]";
     const std::string json = fmt::format(
-        "{{\n  \"packlab_version\": {},\n  \"protocol\": \"vem\",\n  \"plugins\": {},\n  \"seed\": {},\n"
+        "{{\n  \"packlab_version\": {},\n  \"force_kernel\": {},\n  \"protocol\": \"vem\",\n  \"plugins\": {},\n  \"seed\": {},\n"
         "  \"scene_file\": {},\n  \"scene\": {},\n"
         "  \"result\": {{\"n_structural\": {}, \"cn\": {}, \"target_cn\": {}, \"target_reached\": {}, \"cycles\": {}, "
         "\"void_radius_rS\": {}, \"mean_overlap\": {}, \"max_overlap\": {}, \"strain_energy_J\": {}, "
         "\"box_edge_m\": {}}},\n"
         "  \"timings\": {{\"wall_s\": {}, \"steps\": {}, \"particle_steps_per_s\": {}}},\n  \"warnings\": {}\n}}\n",
-        json_string(version()), plugins, v.seed, json_string(scene.path), json_string(scene.normalised),
+        json_string(version()), json_string(force_kernel_name(engine->force_kernel())), plugins, v.seed, json_string(scene.path), json_string(scene.normalised),
         structure.size(), json_number(final_cn.mean_cn), json_number(v.target_cn), reached ? "true" : "false", cycle,
         json_number(void_radius(all, 0.0)),
         json_number(final_cn.mean_overlap), json_number(final_cn.max_overlap), json_number(strain),

@@ -1,0 +1,55 @@
+// The frictionless contact-force loop in vector form (AVX2: 4 particles per step, AVX-512: 8), for
+// the engine's runtime dispatch (force_kernel.hpp). Internal to packlab_core.
+//
+// The vector loop takes W particles i at once, one per lane, and walks their neighbour lists side
+// by side: step m takes every lane's m-th neighbour. Each lane therefore adds its pair forces in the
+// same order as the scalar loop (its list, sorted by id) with the same IEEE operations (no fused
+// multiply-add: these files and engine.cpp are compiled with -ffp-contract=off), so the forces are
+// bit-identical to the scalar path's. Gathers are slow with ~10 neighbours per particle
+// (shared/docs/PERFORMANCE.md), so each neighbour's 64-byte record is loaded whole and the W
+// records are transposed in registers.
+//
+// The vector files are compiled with -mavx2 / -mavx512f and may only be called on a CPU that has
+// them; they include no standard-library header with inline code, so no instantiation compiled for
+// AVX can be picked by the linker for the portable code.
+#pragma once
+#include <cstdint>
+
+namespace packlab::simd {
+
+// The neighbour list in groups of W consecutive particles, lane-interleaved: the m-th neighbour of
+// particle g*W + l is slots[start[g] + m*W + l], for m < count[g*W + l]; rows[g] is the largest
+// count in group g. Slots past a particle's count hold a valid index (never read as a neighbour).
+// pair (optional) holds each slot's pair type s_i * n_species + s_j, parallel to slots.
+struct GroupedList {
+    const std::int32_t* start = nullptr;
+    const std::int32_t* rows = nullptr;
+    const std::int32_t* count = nullptr;  // padded to a whole number of groups with zeros
+    const std::int32_t* slots = nullptr;
+    const std::int32_t* pair = nullptr;   // null: every listed pair has the same law (index 0)
+};
+
+struct ForceInput {
+    std::int64_t n = 0;
+    // Particle columns (the i side), read W at a time.
+    const double* x = nullptr; const double* y = nullptr; const double* z = nullptr; const double* r = nullptr;
+    const double* vx = nullptr; const double* vy = nullptr; const double* vz = nullptr; const double* m = nullptr;
+    const std::int64_t* id = nullptr;
+    // The neighbour side: 8 doubles per particle, x y z r vx vy vz m, 64-byte aligned.
+    const double* body = nullptr;
+    GroupedList list;
+    // Contact laws by pair type: series normal stiffness and gamma_n.
+    const double* kn = nullptr;
+    const double* gamma = nullptr;
+    int pair_types = 1;     // entries of kn and gamma
+    bool viscous = false;   // gamma_n m_eff v_n term present
+    double edge = 0.0;      // periodic box edge
+    // Output: the contact force on each particle, written for every particle of the groups done.
+    double* fx = nullptr; double* fy = nullptr; double* fz = nullptr;
+};
+
+// Contact forces of groups [g_begin, g_end) of W = 8 (AVX-512F) or 4 (AVX2) particles.
+void forces_avx512(const ForceInput& in, std::int64_t g_begin, std::int64_t g_end);
+void forces_avx2(const ForceInput& in, std::int64_t g_begin, std::int64_t g_end);
+
+}  // namespace packlab::simd
