@@ -329,6 +329,27 @@ TEST(Curves, KGammaAndGenericSeries) {
     EXPECT_EQ(chart_options_for_series(g, "s").x_label, "t");
 }
 
+// A y column with COLUMN_sd beside it (a study's seed-averaged series) gets error bars from it,
+// in known and generic series alike; the _sd column is no curve of its own, and fits get none.
+TEST(Curves, SdColumnsBecomeErrorBarsOfTheirColumn) {
+    Result r = pore_size_result();
+    r.series[0].columns.push_back("P_sd");
+    for (std::size_t k = 0; k < r.series[0].rows.size(); ++k) r.series[0].rows[k].push_back(0.001 * double(k));
+    const auto curves = curves_for_series(r, "exclusion_probability", "mean");
+    ASSERT_EQ(curves.size(), 2u);
+    ASSERT_EQ(curves[0].y_error.size(), 21u);
+    EXPECT_DOUBLE_EQ(curves[0].y_error[7], 0.007);
+    EXPECT_TRUE(curves[1].y_error.empty()) << "the fit line has no bars";
+
+    Result g;
+    g.metric = "mine";
+    g.series.push_back({"s", {"t", "a", "a_sd", "b"}, {{0, 1, 0.1, 2}, {1, 3, 0.2, 4}}, ""});
+    const auto gc = curves_for_series(g, "s", "run");
+    ASSERT_EQ(gc.size(), 2u) << "a_sd is not a curve";
+    EXPECT_EQ(gc[0].y_error, (std::vector<double>{0.1, 0.2}));
+    EXPECT_TRUE(gc[1].y_error.empty());
+}
+
 TEST(Results, RoundTripThroughWriteResults) {
     const fs::path dir = temp_dir("roundtrip");
     Result d;  // a metric whose name is a prefix of another's: its CSVs must not mix

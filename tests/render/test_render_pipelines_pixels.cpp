@@ -195,3 +195,48 @@ TEST(ChartPixels, ChartImageIsNonTrivialAndOfTheAskedSize) {
     vtkNew<vtkContextView> empty_view;
     EXPECT_THROW(add_chart(empty_view, {Curve{}}, o), UserError);
 }
+
+// Curve::y_error: a vertical bar through the point in the curve's colour, 2 y_error long in data
+// units. Three points at y = 0, 0.5, 1 with a bar of -+0.4 on the middle one: the y axis spans
+// [0, 1] plus 4 % each side (padded_range), so the bar covers 0.8 / 1.08 of the plot's height; the
+// longest vertical run of the curve's colour in any column is the bar's. Without y_error the
+// longest run is a marker's few pixels.
+TEST(ChartPixels, ErrorBarsAreDrawnInTheCurvesColourOverTheirLength) {
+    const int w = 320, h = 240;
+    auto longest_run = [&](const Curve& c, int* at_column) {
+        headless::OffscreenCanvas canvas(w, h);
+        vtkNew<vtkContextView> view;
+        view->SetRenderWindow(canvas.window());
+        ChartOptions o;
+        o.legend = false;
+        add_chart(view, {c}, o);
+        const auto px = canvas.pixels();
+        const auto colour = bytes(palette_color(c.color));
+        int best = 0;
+        for (int x = 0; x < w; ++x) {
+            int run = 0;
+            for (int y = 0; y < h; ++y) {
+                const std::size_t i = (static_cast<std::size_t>(y) * w + x) * 3;
+                run = near({px[i], px[i + 1], px[i + 2]}, colour, 40) ? run + 1 : 0;
+                if (run > best) best = run, *at_column = x;
+            }
+        }
+        return best;
+    };
+    Curve c;
+    c.x = {0, 0.5, 1};
+    c.y = {0, 0.5, 1};
+    c.y_error = {0, 0.4, 0};
+    c.color = 1;
+    int column = 0;
+    const int with_bars = longest_run(c, &column);
+    // The plot area is most of the image's height; 0.8 / 1.08 of it is well over a third of h.
+    EXPECT_GT(with_bars, h / 3) << "the bar of the middle point";
+    EXPECT_NEAR(column, w / 2, w / 8) << "the bar stands at the middle point's x";
+    c.y_error.clear();
+    const int without = longest_run(c, &column);
+    EXPECT_LT(without, h / 12) << "only markers";
+    c.y_error = {0, 0.4};
+    vtkNew<vtkContextView> view;
+    EXPECT_THROW(add_chart(view, {c}, ChartOptions{}), UserError) << "y_error of another length";
+}

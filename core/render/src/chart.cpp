@@ -16,6 +16,7 @@
 #include <vtkNew.h>
 #include <vtkPen.h>
 #include <vtkPlot.h>
+#include <vtkPlotLine.h>
 #include <vtkPlotPoints.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
@@ -23,6 +24,7 @@
 #include <vtkTextProperty.h>
 
 #include "detail.hpp"
+#include "packlab/render/csv_text.hpp"
 #include "packlab/error.hpp"
 
 namespace packlab::render {
@@ -154,7 +156,7 @@ std::vector<Curve> curves_for_series(const Result& result, const std::string& se
         ys = k->ys;
     } else {
         for (std::size_t c = 1; c < s.columns.size(); ++c)
-            if (!ends_with(s.columns[c], "_error"))
+            if (!ends_with(s.columns[c], "_error") && !ends_with(s.columns[c], "_sd"))
                 ys.push_back({s.columns[c], s.columns.size() > 2 ? s.columns[c] : "", true, false, false});
     }
     const std::vector<double> x = column_values(s, x_col);
@@ -163,6 +165,7 @@ std::vector<Curve> curves_for_series(const Result& result, const std::string& se
         c.label = y.name.empty() ? name : fmt::format("{} {}", name, y.name);
         c.x = x;
         c.y = column_values(s, column_of(s, y.column));
+        if (const int sd = column_of(s, y.column + "_sd"); sd >= 0 && y.points) c.y_error = column_values(s, sd);
         c.points = y.points;
         c.line = y.line;
         c.color = color;
@@ -202,7 +205,7 @@ ChartOptions chart_options_for_series(const Result& result, const std::string& s
     o.x_label = s.columns.empty() ? "" : s.columns[0];
     int ys = 0;
     for (std::size_t c = 1; c < s.columns.size(); ++c)
-        if (!ends_with(s.columns[c], "_error")) ++ys, o.y_label = s.columns[c];
+        if (!ends_with(s.columns[c], "_error") && !ends_with(s.columns[c], "_sd")) ++ys, o.y_label = s.columns[c];
     if (ys != 1) o.y_label.clear();
     return o;
 }
@@ -227,11 +230,27 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
         bool right;
     };
     std::vector<DrawnPoint> drawn_points;  // for placing the legend where the data is not
+    // Error bars, as drawn; drawn after the loop, when the x span (for the caps) and the y axis
+    // (for bars that reach below zero on a log axis) are known.
+    struct Bar {
+        double x, lo, hi;  // lo NaN: down to the axis (log axis, y - error <= 0)
+    };
+    struct Bars {
+        std::vector<Bar> bars;
+        int color;
+        bool right;
+    };
+    std::vector<Bars> all_bars;
     for (std::size_t k = 0; k < curves.size(); ++k) {
         const Curve& c = curves[k];
         if (c.x.size() != c.y.size())
             throw UserError(fmt::format("chart: curve '{}' has {} x values and {} y values", c.label, c.x.size(),
                                         c.y.size()));
+        if (!c.y_error.empty() && c.y_error.size() != c.y.size())
+            throw UserError(fmt::format("chart: curve '{}' has {} y values and {} y errors", c.label, c.y.size(),
+                                        c.y_error.size()));
+        Bars bars{{}, c.color, c.right_axis};
+        const bool log_this_y = o.log_y && !c.right_axis;
         vtkNew<vtkDoubleArray> xa, ya;
         xa->SetName("x");
         ya->SetName(c.label.empty() ? fmt::format("curve {}", k).c_str() : c.label.c_str());
@@ -247,7 +266,18 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
             (c.right_axis ? y2_extent : y_extent).add(ya->GetValue(ya->GetNumberOfTuples() - 1));
             drawn_points.push_back({xa->GetValue(xa->GetNumberOfTuples() - 1), ya->GetValue(ya->GetNumberOfTuples() - 1),
                                     c.right_axis});
+            const double e = c.y_error.empty() ? 0.0 : c.y_error[i];
+            if (std::isfinite(e) && e > 0.0) {
+                Bar b{xa->GetValue(xa->GetNumberOfTuples() - 1), NAN, log_this_y ? std::log10(yv + e) : yv + e};
+                if (!log_this_y) b.lo = yv - e;
+                else if (yv - e > 0.0) b.lo = std::log10(yv - e);
+                auto& extent = c.right_axis ? y2_extent : y_extent;
+                extent.add(b.hi);
+                if (std::isfinite(b.lo)) extent.add(b.lo);
+                bars.bars.push_back(b);
+            }
         }
+        if (!bars.bars.empty()) all_bars.push_back(std::move(bars));
         if (xa->GetNumberOfTuples() == 0) continue;
         vtkNew<vtkTable> table;
         table->AddColumn(xa);
@@ -272,6 +302,39 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
         ++drawn;
     }
     if (drawn == 0) throw UserError(fmt::format("chart '{}': no curve has a point to draw", o.title));
+    // Each curve's bars as one line plot of separate segments (PolyLine off: point pairs): the
+    // bar, and a cap at each end 1.6 % of the x axis wide.
+    for (const Bars& bars : all_bars) {
+        const auto [x_lo, x_hi] = padded_range(x_extent.lo, x_extent.hi);
+        const double cap = 0.008 * (x_hi - x_lo);
+        const Extent& ye = bars.right ? y2_extent : y_extent;
+        const double floor = padded_range(ye.lo, ye.hi).first;
+        vtkNew<vtkDoubleArray> xa, ya;
+        xa->SetName("x");
+        ya->SetName("error");
+        const auto segment = [&](double x0, double y0, double x1, double y1) {
+            xa->InsertNextValue(x0), ya->InsertNextValue(y0);
+            xa->InsertNextValue(x1), ya->InsertNextValue(y1);
+        };
+        for (const Bar& b : bars.bars) {
+            segment(b.x, std::isfinite(b.lo) ? b.lo : floor, b.x, b.hi);
+            segment(b.x - cap, b.hi, b.x + cap, b.hi);
+            if (std::isfinite(b.lo)) segment(b.x - cap, b.lo, b.x + cap, b.lo);
+        }
+        vtkNew<vtkTable> table;
+        table->AddColumn(xa);
+        table->AddColumn(ya);
+        vtkNew<vtkPlotLine> plot;
+        plot->SetPolyLine(false);
+        plot->SetInputData(table, 0, 1);
+        const Rgb col = palette_color(bars.color);
+        plot->SetColor(col[0], col[1], col[2]);
+        plot->SetWidth(1.5f);
+        plot->SetMarkerStyle(vtkPlotPoints::NONE);
+        plot->SetLegendVisibility(false);
+        chart->AddPlot(plot);
+        if (bars.right) chart->SetPlotCorner(plot, 1);
+    }
 
     chart->SetTitle(o.title);
     detail::style_text(chart->GetTitleProperties(), font + font / 4, true);
@@ -339,7 +402,7 @@ LegendCorner least_crowded_corner(const std::vector<std::pair<double, double>>& 
 }
 
 Result read_vem_history(const std::string& path) {
-    const detail::CsvText text = detail::read_csv_text(path, "cannot read the VEM history (missing or unreadable)",
+    const CsvText text = read_csv_text(path, "cannot read the VEM history (missing or unreadable)",
                                                        "the VEM history is empty (no header line)");
     const std::vector<std::string>& header = text.header;
     const int stage_col = [&] {

@@ -38,19 +38,6 @@ void style_text(vtkTextProperty* p, int font_size, bool bold = false);
 // array gives garbage radii, RENDERING.md), colours as direct RGB scalars. Lighting is the caller's.
 vtkSmartPointer<vtkActor> sphere_actor(vtkPoints* points, vtkFloatArray* radius, vtkUnsignedCharArray* colors,
                                        vtkCellArray* verts);
-// One of our own CSV files as text (no quoting: they never quote): the header's fields and every
-// non-empty row's, with its line number. UserError "PATH: <cannot_read>" when the file cannot be
-// opened, "PATH: <no_header>" when it has no header line, and "PATH:LINE: N fields, the header has
-// M" for a row of another width.
-struct CsvText {
-    struct Row {
-        int line;
-        std::vector<std::string> fields;
-    };
-    std::vector<std::string> header;
-    std::vector<Row> rows;
-};
-CsvText read_csv_text(const std::string& path, const std::string& cannot_read, const std::string& no_header);
 // A field as a number; UserError "PATH:LINE: 'FIELD' in column 'COLUMN' is not a number".
 double csv_number(const std::string& path, int line, const std::string& field, const std::string& column);
 // Pixel size of the renderer's viewport (0, 0 when it has no window or the window no size).

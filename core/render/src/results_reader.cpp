@@ -2,6 +2,7 @@
 #include "packlab/render/results_reader.hpp"
 
 #include "detail.hpp"
+#include "packlab/render/csv_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -31,8 +32,7 @@ std::vector<std::string> split_csv_line(const std::string& line) {
 
 }  // namespace
 
-detail::CsvText detail::read_csv_text(const std::string& path, const std::string& cannot_read,
-                                      const std::string& no_header) {
+CsvText read_csv_text(const std::string& path, const std::string& cannot_read, const std::string& no_header) {
     std::ifstream in(path);
     if (!in) throw UserError(fmt::format("{}: {}", path, cannot_read));
     std::string line;
@@ -86,7 +86,7 @@ double number(const json& j, const char* key) {
 }
 
 ResultSeries read_csv(const std::string& path, const std::string& name) {
-    const detail::CsvText text = detail::read_csv_text(path, "cannot read the series file", "empty series file (no header)");
+    const CsvText text = read_csv_text(path, "cannot read the series file", "empty series file (no header)");
     ResultSeries s;
     s.name = name;
     s.columns = text.header;

@@ -13,6 +13,9 @@ namespace packlab::render {
 struct Curve {
     std::string label;       // legend entry ("" = not in the legend)
     std::vector<double> x, y;
+    // One standard deviation per point, drawn as a vertical bar y -+ y_error with short caps in
+    // the curve's colour (VTK 9.1's vtkPlotPoints draws none). Empty: no bars; else as long as y.
+    std::vector<double> y_error;
     bool points = true, line = false;
     int color = 0;           // palette_color(color); one run's data and fits share a colour
     bool right_axis = false; // plotted against the right-hand y axis (ChartOptions::y2_label)
@@ -26,7 +29,8 @@ struct ChartOptions {
 
 // Adds a vtkChartXY with one plot per curve (points and/or line), axis titles, legend, white
 // background, to the view's scene. UserError when no curve has a point (after log filtering), or
-// x and y differ in length. Legend entries need glDepthFunc(GL_LEQUAL) in the context (RENDERING.md).
+// x and y (or a non-empty y_error) differ in length. Error bars widen the y range to hold them; on
+// a log y axis a bar whose lower end is not positive reaches down to the axis. Legend entries need glDepthFunc(GL_LEQUAL) in the context (RENDERING.md).
 void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const ChartOptions& options);
 
 // The axis range add_chart gives data spanning [lo, hi] (as drawn: log10 on log axes): 4 % of the
@@ -50,7 +54,9 @@ LegendCorner least_crowded_corner(const std::vector<std::pair<double, double>>& 
 //   voronoi/histogram: nu_center, density (k-gamma fit)
 //   coordination/distribution: z, fraction
 //   vem/history (read_vem_history): cycle, cn (left axis) and max_overlap (right axis)
-// Any other series: first column against each other column not ending in "_error".
+// Any other series: first column against each other column not ending in "_error" or "_sd".
+// A y column COLUMN with a column COLUMN_sd beside it gets its error bars from it (Curve::y_error;
+// a study's series averaged over seeds carries the seeds' spread so).
 // UserError when the result has no series of that name (the message lists those it has).
 std::vector<Curve> curves_for_series(const Result& result, const std::string& series, const std::string& label = "",
                                      int color = 0);
