@@ -32,7 +32,7 @@ vtk_module_autoinit(TARGETS packlab_headless_backend MODULES ${VTK_LIBRARIES})
 set(_packlab_sources main.cpp study_command.cpp)
 if(TARGET packlab_render)
   # The render subcommands and the run report use the shared pipelines of core/render.
-  list(APPEND _packlab_sources render_command.cpp report.cpp)
+  list(APPEND _packlab_sources render_command.cpp report.cpp study_figures.cpp study_report.cpp)
 endif()
 add_executable(packlab ${_packlab_sources})
 # The shim by file name first: as a target CMake would order it after the static backend.

@@ -52,13 +52,16 @@ std::string report_series(const Result& result) {
     return result.series.empty() ? std::string() : result.series.front().name;
 }
 
-namespace {
+std::string html_page_head(const std::string& title) {
+    return fmt::format("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n",
+                       html_escape(title)) +
+           "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+           "table{border-collapse:collapse;margin:0.5em 0 1.5em}th,td{border:1px solid #ccc;padding:3px 8px;"
+           "text-align:left;vertical-align:top}td.num{text-align:right;font-family:monospace}"
+           "figure{display:inline-block;margin:0.5em;vertical-align:top}img{max-width:100%;border:1px solid #ddd}"
+           ".error{color:#b00}</style>\n</head>\n<body>\n";
+}
 
-struct Figure {
-    std::string file, caption, error;  // error: why it could not be drawn ("" = drawn)
-};
-
-// "1.234 +- 0.005", with the value rounded to the error's precision when there is one.
 std::string value_with_error(double value, double error) {
     if (!std::isfinite(value)) return "n/a";
     if (!(error > 0) || !std::isfinite(error)) return fmt::format("{:.6g}", value);
@@ -67,6 +70,12 @@ std::string value_with_error(double value, double error) {
         return fmt::format("{:.{}f} &plusmn; {:.{}f}", value, digits, error, digits);
     return fmt::format("{:.6g} &plusmn; {:.2g}", value, error);
 }
+
+namespace {
+
+struct Figure {
+    std::string file, caption, error;  // error: why it could not be drawn ("" = drawn)
+};
 
 std::string read_text(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -188,13 +197,7 @@ std::vector<std::string> write_run_report(const ReportInput& in, std::ostream& l
     // ---- index.html ----
     std::string h;
     const std::string title = in.scene_name.empty() ? std::string("packlab run") : "packlab run: " + in.scene_name;
-    h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
-    h += fmt::format("<title>{}</title>\n", html_escape(title));
-    h += "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
-         "table{border-collapse:collapse;margin:0.5em 0 1.5em}th,td{border:1px solid #ccc;padding:3px 8px;"
-         "text-align:left;vertical-align:top}td.num{text-align:right;font-family:monospace}"
-         "figure{display:inline-block;margin:0.5em;vertical-align:top}img{max-width:100%;border:1px solid #ddd}"
-         ".error{color:#b00}</style>\n</head>\n<body>\n";
+    h += html_page_head(title);
     h += fmt::format("<h1>{}</h1>\n", html_escape(title));
     h += "<h2>Scene</h2>\n<table>\n";
     h += fmt::format("<tr><th>name</th><td>{}</td></tr>\n", html_escape(in.scene_name));

@@ -36,4 +36,12 @@ std::vector<std::string> write_run_report(const ReportInput& input, std::ostream
 // HTML text with & < > " escaped.
 std::string html_escape(const std::string& text);
 
+// An HTML page's opening up to <body>: doctype, charset, the title and the reports' own style
+// sheet inline (a report folder is self-contained: no links to anywhere).
+std::string html_page_head(const std::string& title);
+
+// "1.234 &plusmn; 0.005" (HTML), the value rounded to the error's precision when there is an error
+// (> 0 and finite), else "1.234"; "n/a" for a non-finite value.
+std::string value_with_error(double value, double error);
+
 }  // namespace packlab::headless

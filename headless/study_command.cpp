@@ -25,6 +25,10 @@
 #include "packlab/run_folder.hpp"
 #include "packlab/study.hpp"
 #include "packlab/study_results.hpp"
+#ifdef PACKLAB_HAVE_RENDER
+#include "study_figures.hpp"
+#include "study_report.hpp"
+#endif
 
 namespace fs = std::filesystem;
 
@@ -81,6 +85,17 @@ std::string last_line(const fs::path& log) {
     while (std::getline(in, line))
         if (!line.empty()) last = line;
     return last;
+}
+
+// The command as typed, for the report's provenance.
+std::string command_line(const StudyArgs& a) {
+    std::string c = "packlab study";
+    if (!a.resume_dir.empty()) c += " --resume " + a.resume_dir;
+    else c += fmt::format(" {} -o {}", a.study_path, a.out_dir);
+    if (a.jobs != 0) c += fmt::format(" --jobs {}", a.jobs);
+    if (a.threads != 1) c += fmt::format(" --threads {}", a.threads);
+    if (a.no_report) c += " --no-report";
+    return c;
 }
 
 std::string duration(double s) {
@@ -272,6 +287,14 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
     for (const auto& s : summaries)
         std::cout << fmt::format("  {:<40} n = {}\n", study.points[s.point].label, s.runs.size());
     for (const auto& p : problems) std::cout << "  warning: " << p << "\n";
+#ifdef PACKLAB_HAVE_RENDER
+    // The figures and the report at the end of the study, not after a stop: the user asked to stop.
+    if (!stopped) {
+        StudyReportInput report{&study, &summaries, fits, write_study_figures(study, summaries, fits, dir.string(), std::cout),
+                                dir.string(), command_line(a)};
+        std::cout << fmt::format("study {}: report {}\n", study.name, write_study_report(report));
+    }
+#endif
     if (stopped) {
         std::cerr << fmt::format("packlab: study stopped; continue with: packlab study --resume {}\n", dir.string());
         return 130;

@@ -12,6 +12,7 @@ add_library(packlab_render STATIC
   src/slice_view.cpp
   src/view3d.cpp
   src/chart.cpp
+  src/study_charts.cpp
   src/results_reader.cpp
   src/particle_values.cpp
 )

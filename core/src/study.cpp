@@ -36,6 +36,110 @@ std::string label_of(const std::vector<std::pair<std::string, std::string>>& val
     return label.empty() ? "base" : label;
 }
 
+// One [[figure]], checked against the study's keys and fits read before it.
+StudyFigureSpec figure_spec(const toml::table& f, const Study& study, const std::string& path) {
+    StudyFigureSpec spec;
+    spec.line = line_of(f);
+    const int line = spec.line;
+    refuse_unknown(f, {"name", "title", "x", "y", "by", "inverse_y", "normalise", "fit", "log_x", "log_y", "series",
+                       "where", "width", "height"},
+                   path, "[[figure]]");
+    auto text = [&](const char* key) {
+        const toml::node* n = f.get(key);
+        if (!n) return std::string();
+        if (!n->is_string() || n->as_string()->get().empty())
+            throw UserError(fmt::format("{}:{}: [[figure]] {} must be a non-empty string", path, line_of(*n), key));
+        return n->as_string()->get();
+    };
+    auto flag = [&](const char* key) {
+        const toml::node* n = f.get(key);
+        if (n && !n->is_boolean())
+            throw UserError(fmt::format("{}:{}: [[figure]] {} must be true or false", path, line_of(*n), key));
+        return n && n->as_boolean()->get();
+    };
+    auto is_key = [&](const std::string& key) {
+        return std::find(study.keys.begin(), study.keys.end(), key) != study.keys.end();
+    };
+    spec.name = text("name");
+    if (spec.name.empty() || spec.name.find_first_of("/\\.") != std::string::npos)
+        throw UserError(fmt::format("{}:{}: [[figure]] needs name = \"...\", a plain file name without extension "
+                                    "(it becomes figures/NAME.png)", path, line));
+    if (std::any_of(study.figures.begin(), study.figures.end(), [&](const auto& g) { return g.name == spec.name; }))
+        throw UserError(fmt::format("{}:{}: [[figure]] name '{}' appears twice", path, line, spec.name));
+    spec.title = text("title");
+    spec.x = text("x");
+    spec.y = text("y");
+    spec.by = text("by");
+    spec.normalise = text("normalise");
+    spec.fit = text("fit");
+    spec.series = text("series");
+    spec.inverse_y = flag("inverse_y");
+    spec.log_x = flag("log_x");
+    spec.log_y = flag("log_y");
+    for (const char* key : {"width", "height"})
+        if (const toml::node* n = f.get(key)) {
+            const auto v = n->value<std::int64_t>();
+            if (!n->is_integer() || !v || *v < 16 || *v > 8192)
+                throw UserError(fmt::format("{}:{}: [[figure]] {} must be an integer from 16 to 8192 (pixels)", path,
+                                            line_of(*n), key));
+            (std::string(key) == "width" ? spec.width : spec.height) = static_cast<int>(*v);
+        }
+    if (const toml::node* where = f.get("where")) {
+        if (!where->is_table())
+            throw UserError(fmt::format("{}:{}: [[figure]] where must be a table, e.g. where = "
+                                        "{{\"protocol.volume_fraction\" = 0.4}}", path, line_of(*where)));
+        for (const auto& a : assignments(*where->as_table(), path, "[[figure]] where")) {
+            if (!is_key(a.key))
+                throw UserError(fmt::format("{}:{}: [[figure]] where key '{}' is not a key of the sweep or the points",
+                                            path, a.line, a.key));
+            spec.where.emplace_back(a.key, a.value);
+        }
+    }
+    if (!spec.series.empty()) {
+        const auto slash = spec.series.find('/');
+        if (slash == std::string::npos || slash == 0 || slash + 1 == spec.series.size())
+            throw UserError(fmt::format("{}:{}: [[figure]] series = \"{}\" must be \"METRIC/SERIES\", e.g. "
+                                        "\"pore_size/exclusion_probability\"", path, line, spec.series));
+        for (const auto& [key, given] : {std::pair<const char*, bool>{"x", !spec.x.empty()}, {"y", !spec.y.empty()},
+                                         {"by", !spec.by.empty()}, {"fit", !spec.fit.empty()},
+                                         {"inverse_y", f.get("inverse_y") != nullptr},
+                                         {"normalise", !spec.normalise.empty()}, {"log_x", f.get("log_x") != nullptr},
+                                         {"log_y", f.get("log_y") != nullptr}})
+            if (given)
+                throw UserError(fmt::format("{}:{}: [[figure]] {} is for figures of scalars (x and y), not with "
+                                            "series: a series is drawn with its own axes and fits", path, line, key));
+        return spec;
+    }
+    if (spec.x.empty() || spec.y.empty())
+        throw UserError(fmt::format("{}:{}: [[figure]] needs x = \"...\" and y = \"...\" (scalars over the points) "
+                                    "or series = \"METRIC/SERIES\"", path, line));
+    if (!spec.by.empty() && !is_key(spec.by))
+        throw UserError(fmt::format("{}:{}: [[figure]] by = \"{}\" is not a key of the sweep or the points", path,
+                                    line, spec.by));
+    if (!spec.normalise.empty() && spec.normalise != "max")
+        throw UserError(fmt::format("{}:{}: [[figure]] normalise = \"{}\": allowed \"max\" (each curve divided by "
+                                    "its largest y)", path, line, printable_excerpt(spec.normalise)));
+    if (!spec.fit.empty()) {
+        const auto it = std::find_if(study.fits.begin(), study.fits.end(), [&](const auto& g) { return g.name == spec.fit; });
+        if (it == study.fits.end())
+            throw UserError(fmt::format("{}:{}: [[figure]] fit = \"{}\" is no [[fit]] of the study (a [[fit]] is "
+                                        "declared before the figures that draw it)", path, line, spec.fit));
+        // The fit's curves must be this figure's: a_extremes' lines are a against its `by` (Phi_S).
+        const bool extremes = it->model == "a_extremes";
+        const std::string fit_x = extremes ? it->by : it->x;
+        const bool fit_inverse = it->inverse_y || it->model == "inverse_k_law";
+        const bool same = fit_x == spec.x && it->y == spec.y && (extremes || fit_inverse == spec.inverse_y) &&
+                          (extremes || it->by == spec.by);
+        if (!same)
+            throw UserError(fmt::format("{}:{}: [[figure]] fit = \"{}\" relates {}{} to {}{}; the figure plots {}{} "
+                                        "against {}{}", path, line, spec.fit, fit_inverse && !extremes ? "1/" : "",
+                                        it->y, fit_x, extremes || it->by.empty() ? "" : " by " + it->by,
+                                        spec.inverse_y ? "1/" : "", spec.y, spec.x,
+                                        spec.by.empty() ? "" : " by " + spec.by));
+    }
+    return spec;
+}
+
 }  // namespace
 
 std::vector<StudyRun> Study::runs() const {
@@ -69,7 +173,7 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
         throw UserError(fmt::format("{}:{}:{}: not valid TOML: {}", path, e.source().begin.line,
                                     e.source().begin.column, e.description()));
     }
-    refuse_unknown(root, {"study", "sweep", "points", "fit", "table"}, path, "the study file");
+    refuse_unknown(root, {"study", "sweep", "points", "fit", "table", "figure"}, path, "the study file");
     const toml::table* head = root["study"].as_table();
     if (!head) throw UserError(fmt::format("{}: needs a [study] table with scene = \"...\" and seeds = [...]", path));
     refuse_unknown(*head, {"name", "scene", "seeds", "reference"}, path, "[study]");
@@ -267,6 +371,9 @@ Study load_study(const std::string& path, const Registry* registry, const std::s
             study.tables.push_back(std::move(spec));
         }
     }
+    if (const toml::node* figure_node = root.get("figure"))
+        for (const auto& t : tables_of(*figure_node, "figure", path))
+            study.figures.push_back(figure_spec(*t.as_table(), study, path));
     if (points.empty())
         throw UserError(fmt::format("{}: the study has no points: give a [sweep] of \"section.key\" = [values] or "
                                     "[[points]] tables (every point of the product may have been skipped by "

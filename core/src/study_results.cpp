@@ -37,21 +37,6 @@ nlohmann::ordered_json json_of_literal(const std::string& literal) {
     return literal;
 }
 
-// A swept key's value at a point as a number; nullopt when the point does not set it.
-std::optional<double> swept_value(const SweepPoint& p, const std::string& key) {
-    for (const auto& [k, literal] : p.values)
-        if (k == key) {
-            try {
-                std::size_t used = 0;
-                const double v = std::stod(literal, &used);
-                if (used == literal.size()) return v;
-            } catch (const std::exception&) {
-            }
-            throw UserError(fmt::format("study fit: '{}' = {} is not a number", key, literal));
-        }
-    return std::nullopt;
-}
-
 nlohmann::ordered_json line_json(const LineFit& f) {
     nlohmann::ordered_json j;
     j["slope"] = f.slope;
@@ -66,31 +51,47 @@ nlohmann::ordered_json line_json(const LineFit& f) {
     return j;
 }
 
-// The curve of one fit: (x, y) per point with data, grouped by the value of `by`.
-std::map<double, std::vector<StudyPoint>> curves(const Study& study, const std::vector<PointSummary>& points,
-                                                 const StudyFitSpec& spec, bool inverse_y) {
+}  // namespace
+
+std::optional<double> swept_value(const SweepPoint& p, const std::string& key) {
+    for (const auto& [k, literal] : p.values)
+        if (k == key) {
+            try {
+                std::size_t used = 0;
+                const double v = std::stod(literal, &used);
+                if (used == literal.size()) return v;
+            } catch (const std::exception&) {
+            }
+            throw UserError(fmt::format("study: '{}' = {} is not a number", key, literal));
+        }
+    return std::nullopt;
+}
+
+std::map<double, std::vector<StudyPoint>> study_curves(const Study& study, const std::vector<PointSummary>& points,
+                                                       const std::string& x_name, const std::string& y_name,
+                                                       const std::string& by, bool inverse_y) {
     std::map<double, std::vector<StudyPoint>> out;
     for (const auto& s : points) {
         if (s.runs.empty()) continue;
         const SweepPoint& p = study.points[s.point];
-        const auto y = s.values.find(spec.y);
+        const auto y = s.values.find(y_name);
         if (y == s.values.end())
-            throw UserError(fmt::format("point {} has no scalar '{}'", p.label, spec.y));
-        std::optional<double> x = swept_value(p, spec.x);
+            throw UserError(fmt::format("point {} has no scalar '{}'", p.label, y_name));
+        std::optional<double> x = swept_value(p, x_name);
         if (!x) {
-            const auto xs = s.values.find(spec.x);
-            if (xs == s.values.end()) throw UserError(fmt::format("point {} has no '{}'", p.label, spec.x));
+            const auto xs = s.values.find(x_name);
+            if (xs == s.values.end()) throw UserError(fmt::format("point {} has no '{}'", p.label, x_name));
             x = xs->second.mean;
         }
         double group = 0;
-        if (!spec.by.empty()) {
-            const auto g = swept_value(p, spec.by);
+        if (!by.empty()) {
+            const auto g = swept_value(p, by);
             if (!g) continue;  // a point without that key belongs to no group
             group = *g;
         }
         StudyPoint c{*x, y->second.mean, y->second.sd, y->second.n};
         if (inverse_y) {
-            if (c.mean == 0) throw NumericalError(fmt::format("point {}: {} = 0 has no inverse", p.label, spec.y));
+            if (c.mean == 0) throw NumericalError(fmt::format("point {}: {} = 0 has no inverse", p.label, y_name));
             c.sd = c.sd / (c.mean * c.mean);
             c.mean = 1.0 / c.mean;
         }
@@ -98,8 +99,6 @@ std::map<double, std::vector<StudyPoint>> curves(const Study& study, const std::
     }
     return out;
 }
-
-}  // namespace
 
 std::string study_table_csv(const Study& study, const std::vector<PointSummary>& points, const StudyTableSpec& table) {
     std::vector<const PointSummary*> shown;
@@ -158,7 +157,7 @@ std::string study_fits_json(const Study& study, const std::vector<PointSummary>&
         };
         const std::string by_name = spec.by.empty() ? std::string() : spec.by.substr(spec.by.rfind('.') + 1);
         try {
-            const auto groups = curves(study, points, spec, spec.inverse_y || spec.model == "inverse_k_law");
+            const auto groups = study_curves(study, points, spec.x, spec.y, spec.by, spec.inverse_y || spec.model == "inverse_k_law");
             if (spec.model == "a_extremes") {
                 std::vector<ASeries> series;
                 for (const auto& [phi, curve] : groups) series.push_back({phi, curve});

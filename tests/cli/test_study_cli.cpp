@@ -4,6 +4,8 @@
 // runs again; a finished study re-run does nothing; a bad key is refused before anything runs.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -178,4 +180,109 @@ TEST(StudyCli, CtrlCAtTheTerminalStopsEveryRunCleanly) {
         stopped += json.find("\"state\": \"stopped\"") != std::string::npos;
     }
     EXPECT_GE(stopped, 1);
+}
+
+namespace {
+
+// Width and height from a PNG's IHDR chunk (bytes 16-23, big-endian); {0, 0} when the file does
+// not start with the PNG signature and an IHDR.
+std::pair<int, int> png_size(const fs::path& file) {
+    const std::string b = slurp(file);
+    if (b.size() < 24 || b.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || b.compare(12, 4, "IHDR") != 0) return {0, 0};
+    auto be32 = [&](std::size_t at) {
+        int v = 0;
+        for (std::size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(b[at + k]);
+        return v;
+    };
+    return {be32(16), be32(20)};
+}
+
+// The tiny study with a fit, a table and two figures: 1/k against N_V with the fitted line, and
+// the pore-size series averaged over the seeds.
+std::string tiny_study_with_figures(const std::string& figures_extra = "") {
+    return tiny_study() +
+           "[[fit]]\nname = \"k_line\"\nmodel = \"line\"\nx = \"protocol.n_void\"\ny = \"voronoi.k\"\ninverse_y = true\n"
+           "[[table]]\nname = \"t\"\nrows = \"protocol.n_void\"\ncolumns = [\"pore_size.a\", \"voronoi.k\"]\n"
+           "[[figure]]\nname = \"inv_k\"\nx = \"protocol.n_void\"\ny = \"voronoi.k\"\ninverse_y = true\nfit = \"k_line\"\n"
+           "width = 400\nheight = 300\n"
+           "[[figure]]\nname = \"pores\"\nseries = \"pore_size/exclusion_probability\"\n" + figures_extra;
+}
+
+}  // namespace
+
+// The figures the study file declares are PNGs of their declared size in DIR/figures/, drawn
+// again by a --resume of the finished study; DIR/index.html links every figure, table, fit and
+// run. (Seen failing with the figures' call removed from study_command.cpp: no figures/, no
+// index.html.)
+TEST(StudyCli, TheStudyDrawsItsFiguresAndWritesItsReport) {
+    const fs::path root = packlab::testing::fresh_dir("study_cli", "figures");
+    std::ofstream(root / "tiny.toml") << tiny_study_with_figures();
+    const fs::path out = root / "out";
+    ASSERT_EQ(run_packlab("study " + shell_quote((root / "tiny.toml").string()) + " -o " + shell_quote(out.string()) +
+                              " --no-report",
+                          root),
+              0)
+        << slurp(root / "stderr.txt");
+    EXPECT_EQ(png_size(out / "figures" / "inv_k.png"), std::make_pair(400, 300)) << slurp(root / "stdout.txt");
+    EXPECT_EQ(png_size(out / "figures" / "pores.png"), std::make_pair(800, 600)) << slurp(root / "stdout.txt");
+    EXPECT_EQ(slurp(root / "stdout.txt").find("not drawn"), std::string::npos) << slurp(root / "stdout.txt");
+
+    const std::string html = slurp(out / "index.html");
+    EXPECT_NE(html.find("<img src=\"figures/inv_k.png\""), std::string::npos) << html;
+    EXPECT_NE(html.find("<img src=\"figures/pores.png\""), std::string::npos);
+    EXPECT_NE(html.find("id=\"table-t\""), std::string::npos);
+    EXPECT_NE(html.find("<th>pore_size.a_sd</th>"), std::string::npos) << "the CSV's columns as the table's";
+    EXPECT_NE(html.find("id=\"fit-k_line\""), std::string::npos);
+    EXPECT_NE(html.find("<th>slope</th>"), std::string::npos);
+    EXPECT_NE(html.find("<th>R^2</th>"), std::string::npos);
+    for (const char* run : {"n_void=150-s1", "n_void=150-s2", "n_void=300-s1", "n_void=300-s2"})
+        EXPECT_NE(html.find(std::string("<a href=\"runs/") + run + "/\">"), std::string::npos) << run;
+    EXPECT_NE(html.find("base_scene.toml"), std::string::npos);
+    EXPECT_EQ(html.find("http"), std::string::npos) << "self-contained: relative links only";
+    EXPECT_EQ(html.find("<script"), std::string::npos);
+
+    // A resume of the finished study runs nothing and draws the figures again.
+    fs::remove(out / "figures" / "inv_k.png");
+    ASSERT_EQ(run_packlab("study --resume " + shell_quote(out.string()) + " --no-report", root), 0)
+        << slurp(root / "stderr.txt");
+    EXPECT_NE(slurp(root / "stdout.txt").find("4 finished before, 0 to run"), std::string::npos);
+    EXPECT_EQ(png_size(out / "figures" / "inv_k.png"), std::make_pair(400, 300)) << slurp(root / "stdout.txt");
+}
+
+// A bad [[figure]] is one line naming the study file and the [[figure]]'s line, exit 2, before
+// anything runs.
+TEST(StudyCli, ABadFigureIsRefusedWithItsLineBeforeAnythingRuns) {
+    const fs::path root = packlab::testing::fresh_dir("study_cli", "bad_figure");
+    const std::string good = tiny_study_with_figures();
+    const int figure_line = static_cast<int>(std::count(good.begin(), good.end(), '\n')) + 1;
+    const std::pair<std::string, std::string> cases[] = {
+        {"[[figure]]\nname = \"f\"\nx = \"protocol.n_void\"\ny = \"voronoi.k\"\nfit = \"nope\"\n",
+         "[[figure]] fit = \"nope\" is no [[fit]] of the study"},
+        {"[[figure]]\nname = \"f\"\nx = \"protocol.n_void\"\ny = \"voronoi.k\"\nfit = \"k_line\"\n",
+         "[[figure]] fit = \"k_line\" relates 1/voronoi.k to protocol.n_void; the figure plots voronoi.k"},
+        {"[[figure]]\nname = \"f\"\nseries = \"pore_size\"\n", "[[figure]] series = \"pore_size\" must be \"METRIC/SERIES\""},
+        {"[[figure]]\nname = \"f\"\nseries = \"pore_size/exclusion_probability\"\nby = \"protocol.n_void\"\n",
+         "[[figure]] by is for figures of scalars"},
+        {"[[figure]]\nname = \"pores\"\nseries = \"pore_size/exclusion_probability\"\n", "[[figure]] name 'pores' appears twice"},
+        {"[[figure]]\nname = \"f\"\nx = \"protocol.n_void\"\n", "[[figure]] needs x = \"...\" and y = \"...\""},
+    };
+    for (const auto& [figure, needle] : cases) {
+        std::ofstream(root / "bad.toml") << tiny_study_with_figures(figure);
+        EXPECT_EQ(run_packlab("study " + shell_quote((root / "bad.toml").string()) + " -o " +
+                                  shell_quote((root / "out").string()),
+                              root),
+                  2)
+            << figure;
+        const std::string err = slurp(root / "stderr.txt");
+        EXPECT_NE(err.find(fmt::format("bad.toml:{}: {}", figure_line, needle)), std::string::npos) << err;
+        EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+        EXPECT_FALSE(fs::exists(root / "out"));
+    }
+    std::ofstream(root / "bad.toml") << tiny_study_with_figures("[[figure]]\nname = \"f\"\nx = \"protocol.n_void\"\n"
+                                                                "y = \"voronoi.k\"\nwidth = 5\n");
+    EXPECT_EQ(run_packlab("study " + shell_quote((root / "bad.toml").string()) + " --list", root), 2);
+    EXPECT_NE(slurp(root / "stderr.txt").find(fmt::format("bad.toml:{}: [[figure]] width must be an integer from 16 to "
+                                                          "8192", figure_line + 4)),
+              std::string::npos)
+        << slurp(root / "stderr.txt");
 }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fmt/format.h>
 #include <fstream>
 #include <set>
 #include <unistd.h>
@@ -13,8 +14,11 @@
 #include "packlab/render/results_reader.hpp"
 #include "packlab/render/slice_view.hpp"
 #include "packlab/render/style.hpp"
+#include "packlab/render/study_charts.hpp"
 #include "packlab/render/view3d.hpp"
 #include "packlab/result_io.hpp"
+#include "packlab/study.hpp"
+#include "packlab/study_results.hpp"
 
 namespace fs = std::filesystem;
 using namespace packlab;
@@ -523,4 +527,206 @@ TEST(Charts, PaddedRangeAndLegendCorner) {
     // Every corner crowded but the bottom left.
     EXPECT_EQ(least_crowded_corner({{0.9, 0.9}, {0.1, 0.9}, {0.9, 0.1}}), LegendCorner::bottom_left);
     EXPECT_EQ(least_crowded_corner({}), LegendCorner::top_right);  // ties: top right first
+}
+
+namespace {
+
+// A study of 2 volume fractions x 4 N_V read from a real study file (the quick scene as its base;
+// nothing runs), with the paper's Fig. 6 and Fig. 7 figures and a series figure (Fig. 2).
+Study synthetic_study(const fs::path& dir) {
+    std::ofstream(dir / "s.toml") << "[study]\nname = \"synthetic\"\nscene = \"" PACKLAB_SOURCE_DIR "/scenes/quick.toml\"\n"
+        "seeds = [1, 2]\n[sweep]\n\"protocol.volume_fraction\" = [0.4, 0.5]\n\"protocol.n_void\" = [100, 200, 400, 800]\n"
+        "[[fit]]\nname = \"k_law\"\nmodel = \"inverse_k_law\"\nx = \"protocol.n_void\"\ny = \"voronoi.k\"\n"
+        "by = \"protocol.volume_fraction\"\n"
+        "[[fit]]\nname = \"ext\"\nmodel = \"a_extremes\"\nx = \"protocol.n_void\"\ny = \"pore_size.a\"\n"
+        "by = \"protocol.volume_fraction\"\n"
+        "[[figure]]\nname = \"fig6\"\nx = \"protocol.n_void\"\ny = \"voronoi.k\"\ninverse_y = true\nnormalise = \"max\"\n"
+        "by = \"protocol.volume_fraction\"\nfit = \"k_law\"\n"
+        "[[figure]]\nname = \"fig7\"\nx = \"protocol.volume_fraction\"\ny = \"pore_size.a\"\nby = \"protocol.n_void\"\n"
+        "fit = \"ext\"\n"
+        "[[figure]]\nname = \"fig2\"\nseries = \"pore_size/exclusion_probability\"\n"
+        "where = {\"protocol.volume_fraction\" = 0.4}\nwidth = 640\nheight = 480\n";
+    return load_study((dir / "s.toml").string(), nullptr);
+}
+
+// Fig. 6's law 1/k = inv_k0 + A exp(beta N_V) exactly (inv_k0, A = 0.3, 0.2 at Phi_S 0.4 and 0.25,
+// 0.3 at 0.5; beta = -0.002), sd(k) = 1 % of k over 2 seeds; a = a(100) - c log2(N_V / 100) with
+// (a(100), c) = (0.6, 0.05) and (0.62, 0.03): a^max = a(100), a^min = a(800), whose lines
+// (0.2 Phi + 0.52 and 0.8 Phi + 0.13) cross at (0.65, 0.65).
+std::vector<PointSummary> synthetic_points(const Study& study) {
+    std::vector<PointSummary> out;
+    for (std::size_t p = 0; p < study.points.size(); ++p) {
+        PointSummary s;
+        s.point = p;
+        const double phi = *swept_value(study.points[p], "protocol.volume_fraction");
+        const double nv = *swept_value(study.points[p], "protocol.n_void");
+        const bool low = phi < 0.45;
+        const double k = 1.0 / ((low ? 0.3 : 0.25) + (low ? 0.2 : 0.3) * std::exp(-0.002 * nv));
+        s.values["voronoi.k"] = {k, 0.01 * k, 2};
+        s.values["pore_size.a"] = {(low ? 0.6 : 0.62) - (low ? 0.05 : 0.03) * std::log2(nv / 100), 0.004, 2};
+        for (const auto seed : study.seeds) s.runs.push_back(fmt::format("runs/{}-s{}", study.points[p].label, seed));
+        out.push_back(std::move(s));
+    }
+    return out;
+}
+
+const StudyFigureSpec& figure(const Study& s, const std::string& name) {
+    for (const auto& f : s.figures)
+        if (f.name == name) return f;
+    throw std::runtime_error("no figure " + name);
+}
+
+}  // namespace
+
+// Fig. 6: 1/k normalised by each curve's maximum, with the sd propagated (sd(k)/k^2, divided by
+// the same maximum), and the fitted law drawn through the points: the data follow the law
+// exactly, so the fitted curve is the analytic one.
+TEST(StudyCharts, ScalarsWithInverseNormalisationErrorBarsAndTheFittedLaw) {
+    const fs::path dir = fs::temp_directory_path() / fmt::format("packlab_study_charts_{}", ::getpid());
+    fs::create_directories(dir);
+    const Study study = synthetic_study(dir);
+    ASSERT_EQ(study.figures.size(), 3u);
+    EXPECT_EQ(study.figures[2].width, 640);
+    const auto points = synthetic_points(study);
+    const std::string fits = study_fits_json(study, points);
+    const StudyChart c = study_chart(study, points, fits, figure(study, "fig6"), dir.string());
+    EXPECT_TRUE(c.notes.empty()) << c.notes.front();
+    ASSERT_EQ(c.curves.size(), 4u);  // per Phi_S: the points, the law
+    for (int g = 0; g < 2; ++g) {
+        const Curve& data = c.curves[2 * g];
+        const Curve& law = c.curves[2 * g + 1];
+        const double inv_k0 = g == 0 ? 0.3 : 0.25, A = g == 0 ? 0.2 : 0.3;
+        const double inv_max = inv_k0 + A * std::exp(-0.002 * 100);  // the largest 1/k: N_V = 100
+        EXPECT_EQ(data.label, g == 0 ? "volume_fraction = 0.4" : "volume_fraction = 0.5");
+        EXPECT_TRUE(data.points && !data.line);
+        ASSERT_EQ(data.x, (std::vector<double>{100, 200, 400, 800}));
+        ASSERT_EQ(data.y_error.size(), 4u);
+        for (std::size_t i = 0; i < 4; ++i) {
+            const double inv_k = inv_k0 + A * std::exp(-0.002 * data.x[i]);
+            EXPECT_NEAR(data.y[i], inv_k / inv_max, 1e-12);
+            // sd(1/k) = sd(k) / k^2 = 0.01 k / k^2 = 0.01 / k
+            EXPECT_NEAR(data.y_error[i], 0.01 * inv_k / inv_max, 1e-12);
+        }
+        EXPECT_DOUBLE_EQ(data.y[0], 1.0);
+        EXPECT_TRUE(law.line && !law.points);
+        EXPECT_EQ(law.color, data.color);
+        ASSERT_EQ(law.x.size(), 200u);
+        EXPECT_DOUBLE_EQ(law.x.front(), 100);
+        EXPECT_DOUBLE_EQ(law.x.back(), 800);
+        for (std::size_t i = 0; i < law.x.size(); i += 17)
+            EXPECT_NEAR(law.y[i], (inv_k0 + A * std::exp(-0.002 * law.x[i])) / inv_max, 1e-6) << law.x[i];
+        EXPECT_NE(law.label.find("k_law: inv_k0 = "), std::string::npos) << law.label;
+        EXPECT_NE(law.label.find("R^2 = 1"), std::string::npos) << law.label;
+    }
+    EXPECT_EQ(c.options.x_label, "protocol.n_void");
+    EXPECT_EQ(c.options.y_label, "1/voronoi.k / max");
+
+    // A point without the scalar is left out and said; a fit the study does not have, too.
+    auto fewer = points;
+    fewer[7].values.erase("voronoi.k");
+    const StudyChart d = study_chart(study, fewer, "{}", figure(study, "fig6"), dir.string());
+    ASSERT_EQ(d.curves.size(), 2u);
+    EXPECT_EQ(d.curves[1].x.size(), 3u);
+    ASSERT_EQ(d.notes.size(), 2u);
+    EXPECT_NE(d.notes[0].find("left out: point volume_fraction=0.5_n_void=800 has no scalar 'voronoi.k'"),
+              std::string::npos) << d.notes[0];
+    EXPECT_NE(d.notes[1].find("fit k_law: not in the study's fits"), std::string::npos) << d.notes[1];
+    for (auto& p : fewer) p.values.clear();
+    EXPECT_THROW(study_chart(study, fewer, "{}", figure(study, "fig6"), dir.string()), UserError);
+    fs::remove_all(dir);
+}
+
+// Fig. 7: a against Phi_S, a curve per N_V, and the a^max and a^min lines drawn out to their
+// intersection (0.65, 0.65), which is drawn as a point.
+TEST(StudyCharts, TheAExtremesLinesMeetAtTheirIntersection) {
+    const fs::path dir = fs::temp_directory_path() / fmt::format("packlab_study_charts_ext_{}", ::getpid());
+    fs::create_directories(dir);
+    const Study study = synthetic_study(dir);
+    const auto points = synthetic_points(study);
+    const StudyChart c = study_chart(study, points, study_fits_json(study, points), figure(study, "fig7"), dir.string());
+    ASSERT_EQ(c.curves.size(), 4u + 3u);  // 4 N_V, a^max, a^min, the intersection
+    EXPECT_EQ(c.curves[0].label, "n_void = 100");
+    EXPECT_EQ(c.curves[0].x, (std::vector<double>{0.4, 0.5}));
+    const Curve &a_max = c.curves[4], &a_min = c.curves[5], &cross = c.curves[6];
+    EXPECT_NE(a_max.label.find("ext a_max: slope = 0.2"), std::string::npos) << a_max.label;
+    EXPECT_NE(a_min.label.find("ext a_min: slope = 0.8"), std::string::npos) << a_min.label;
+    EXPECT_DOUBLE_EQ(a_max.x.front(), 0.4);
+    EXPECT_NEAR(a_max.x.back(), 0.65, 1e-9);
+    EXPECT_NEAR(a_max.y.front(), 0.6, 1e-9);
+    EXPECT_NEAR(a_min.y.front(), 0.45, 1e-9);
+    EXPECT_NEAR(a_max.y.back(), 0.65, 1e-9);
+    EXPECT_NEAR(a_min.y.back(), 0.65, 1e-9);
+    ASSERT_EQ(cross.x.size(), 1u);
+    EXPECT_NEAR(cross.x[0], 0.65, 1e-9);
+    EXPECT_NEAR(cross.y[0], 0.65, 1e-9);
+    EXPECT_TRUE(cross.points);
+    fs::remove_all(dir);
+}
+
+// Fig. 2: a series per point averaged over its seeds (mean and sd per row, the erfc fit with the
+// seeds' mean parameters); a point whose seeds have different x grids is drawn run by run, said.
+TEST(StudyCharts, SeriesAveragedOverSeedsOrDrawnRunByRunOnDifferentGrids) {
+    const fs::path dir = fs::temp_directory_path() / fmt::format("packlab_study_charts_series_{}", ::getpid());
+    fs::create_directories(dir);
+    const Study study = synthetic_study(dir);
+    auto points = synthetic_points(study);
+    auto erfc_run = [](double a, double b, int rows) {
+        Result r;
+        r.metric = "pore_size";
+        ResultSeries s;
+        s.name = "exclusion_probability";
+        s.columns = {"r_over_rS", "P"};
+        for (int k = 0; k < rows; ++k) {
+            const double x = 2.0 * k / (rows - 1);
+            s.rows.push_back({x, 1.0 - std::erf((x - b) / (a * std::sqrt(2.0)))});
+        }
+        r.series.push_back(s);
+        ResultFit f;
+        f.name = "erfc";
+        f.series = s.name;
+        f.model = "1 - erf((x - b) / (a sqrt 2))";
+        f.parameter_names = {"a", "b"};
+        f.parameters = {a, b};
+        f.errors = {0.01, 0.02};
+        f.r2 = 0.99;
+        r.fits.push_back(f);
+        return r;
+    };
+    // Point 0 (n_void 100): the same grid; point 1 (n_void 200): 21 rows and 11; the rest no runs.
+    for (std::size_t p = 0; p < 2; ++p)
+        for (const auto& run : points[p].runs) fs::create_directories(dir / run);
+    write_results((dir / points[0].runs[0]).string(), {erfc_run(0.5, 1.0, 21)});
+    write_results((dir / points[0].runs[1]).string(), {erfc_run(0.7, 1.2, 21)});
+    write_results((dir / points[1].runs[0]).string(), {erfc_run(0.5, 1.0, 21)});
+    write_results((dir / points[1].runs[1]).string(), {erfc_run(0.5, 1.0, 11)});
+    for (std::size_t p = 2; p < points.size(); ++p) points[p].runs.clear();
+    const StudyChart c = study_chart(study, points, "{}", figure(study, "fig2"), dir.string());
+    ASSERT_EQ(c.curves.size(), 2u + 4u);
+    const Curve& mean = c.curves[0];
+    EXPECT_EQ(mean.label, "n_void = 100 (n = 2)");
+    ASSERT_EQ(mean.y.size(), 21u);
+    ASSERT_EQ(mean.y_error.size(), 21u);
+    for (std::size_t i = 0; i < 21; ++i) {
+        const double x = 0.1 * static_cast<double>(i);
+        const double p1 = 1.0 - std::erf((x - 1.0) / (0.5 * std::sqrt(2.0)));
+        const double p2 = 1.0 - std::erf((x - 1.2) / (0.7 * std::sqrt(2.0)));
+        EXPECT_NEAR(mean.y[i], 0.5 * (p1 + p2), 1e-12);
+        EXPECT_NEAR(mean.y_error[i], std::abs(p1 - p2) / std::sqrt(2.0), 1e-12);  // sd of two values
+    }
+    const Curve& fit = c.curves[1];
+    EXPECT_TRUE(fit.line);
+    // The mean parameters (a 0.6, b 1.1), their sd over the seeds as the error (0.14, 0.14).
+    EXPECT_NE(fit.label.find("a = 0.6 +- 0.14"), std::string::npos) << fit.label;
+    EXPECT_NEAR(fit.y[100], 1.0 - std::erf((fit.x[100] - 1.1) / (0.6 * std::sqrt(2.0))), 1e-12);
+    ASSERT_EQ(c.notes.size(), 1u);
+    EXPECT_NE(c.notes[0].find("volume_fraction=0.4_n_void=200: the seeds' series have different x grids"),
+              std::string::npos) << c.notes[0];
+    // Run by run, in the point's colour; only the first run's curves are in the legend.
+    EXPECT_EQ(c.curves[2].label, "n_void = 200, seed 1");
+    EXPECT_EQ(c.curves[2].color, 1);
+    EXPECT_EQ(c.curves[4].label, "");
+    EXPECT_EQ(c.curves[4].color, 1);
+    EXPECT_EQ(c.curves[4].x.size(), 11u);
+    EXPECT_EQ(c.options.x_label, "r / r_S");  // the series' own axes
+    fs::remove_all(dir);
 }

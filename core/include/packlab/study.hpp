@@ -27,6 +27,15 @@
 //   rows = "protocol.n_void"              # the key whose value heads each row (sorted by it)
 //   where = {"protocol.volume_fraction" = 0.40}   # optional: only the points with these values
 //   columns = ["pore_size.a", "voronoi.k"]
+//   [[figure]]                            # DIR/figures/NAME.png (drawn by the front end)
+//   name = "fig6"
+//   x = "protocol.n_void"                 # scalars over the points: x against y, a curve per `by`
+//   y = "voronoi.k"
+//   inverse_y = true                      # optional: 1/y;  normalise = "max": y / max(y) per curve
+//   by = "protocol.volume_fraction"       # optional
+//   fit = "k_vs_n_void"                   # optional: that [[fit]]'s curves drawn over the points
+//   # or: series = "pore_size/exclusion_probability" (a curve per point, mean over the seeds)
+//   where = {"protocol.volume_fraction" = 0.40}   # optional: only these points
 //
 // The study knows no metric: which scalars a fit relates or a table shows is the study file's to say.
 #pragma once
@@ -63,6 +72,25 @@ struct StudyTableSpec {
     std::vector<std::string> columns;
 };
 
+// One [[figure]] of the study file: DIR/figures/NAME.png. Either scalars over the points (x and y)
+// or a metric's series (series); error bars are the seeds' standard deviation.
+struct StudyFigureSpec {
+    std::string name;
+    std::string title;         // "" = made from what is plotted
+    // Scalars: x (a swept key or an aggregated scalar) against y (an aggregated scalar), one curve
+    // per value of `by` ("" = one curve).
+    std::string x, y, by;
+    bool inverse_y = false;    // plot 1/y, sd propagated to first order as the fits do
+    std::string normalise;     // "" or "max": each curve (and its fit) divided by the curve's largest y
+    std::string fit;           // "" or a [[fit]] of the same x, y (and by): its fitted curves drawn too
+    bool log_x = false, log_y = false;
+    // A series: "METRIC/SERIES" of each run's results, one curve per point, mean over its seeds.
+    std::string series;
+    std::vector<std::pair<std::string, std::string>> where;  // only the points with these values
+    int width = 800, height = 600;
+    int line = 0;              // the [[figure]]'s line in the study file, for messages
+};
+
 struct StudyRun {
     std::size_t point = 0;     // index into Study::points
     std::int64_t seed = 0;
@@ -80,6 +108,7 @@ struct Study {
     std::vector<StudyFitSpec> fits;
     std::vector<StudyTableSpec> tables;
     StudyReference reference;  // reference.path is "" when [study] names none
+    std::vector<StudyFigureSpec> figures;
     // The seed keys set on every run: "scene.seed" always, "protocol.seed" when the scene's
     // protocol has one (the VEM's placement seed), so that each seed is a new realisation.
     std::vector<std::string> seed_keys = {"scene.seed"};

@@ -3,10 +3,12 @@
 #pragma once
 #include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "packlab/study.hpp"
+#include "packlab/study_fits.hpp"
 
 namespace packlab {
 
@@ -33,6 +35,20 @@ struct PointSummary {
 
 // One summary per point, from the run folders under `dir` (the study's output folder).
 std::vector<PointSummary> summarise_study(const Study& study, const std::string& dir);
+
+// A swept key's value at a point as a number; nullopt when the point does not set it. UserError
+// when its value is no number.
+std::optional<double> swept_value(const SweepPoint& point, const std::string& key);
+
+// The points with finished runs as curves of (x, y) grouped by the value of the swept key `by`
+// (one group, 0, when `by` is ""; a point without `by` is in none): x is the point's value of the
+// swept key `x`, or else the mean of the scalar `x`; y the mean, sd and n of the scalar `y`, or
+// with inverse_y 1/mean and sd/mean^2 (first-order propagation of the seed spread). UserError
+// naming the point when one lacks x or y; NumericalError for y = 0 with inverse_y. The fits and
+// the figures both draw their points from here.
+std::map<double, std::vector<StudyPoint>> study_curves(const Study& study, const std::vector<PointSummary>& points,
+                                                       const std::string& x, const std::string& y,
+                                                       const std::string& by, bool inverse_y);
 
 // The study file's [[fit]]s over the points' means, as a JSON object's text: {NAME: [one entry
 // per value of `by` (or one), each with the model's parameters, their errors, R^2, the points
