@@ -166,6 +166,9 @@ std::string write_study_report(const StudyReportInput& in) {
     h += fmt::format("<tr><th>study file</th><td>{} (the copy recorded in this folder)</td></tr>\n",
                      link("study.toml", "study.toml"));
     h += fmt::format("<tr><th>base scene</th><td>{}</td></tr>\n", link("base_scene.toml", "base_scene.toml"));
+    if (!study.reference.path.empty())
+        h += fmt::format("<tr><th>published values</th><td>{}: {}</td></tr>\n", link("reference.toml", "reference.toml"),
+                         html_escape(study.reference.source));
     h += fmt::format("<tr><th>seeds</th><td>{}</td></tr>\n", fmt::join(study.seeds, ", "));
     h += fmt::format("<tr><th>runs</th><td>{} points x {} seeds = {} runs, {} finished</td></tr>\n", study.points.size(),
                      study.seeds.size(), runs.size(), finished);
