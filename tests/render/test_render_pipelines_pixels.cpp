@@ -203,12 +203,13 @@ TEST(ChartPixels, ChartImageIsNonTrivialAndOfTheAskedSize) {
 // longest run is a marker's few pixels.
 TEST(ChartPixels, ErrorBarsAreDrawnInTheCurvesColourOverTheirLength) {
     const int w = 320, h = 240;
-    auto longest_run = [&](const Curve& c, int* at_column) {
+    auto longest_run = [&](const Curve& c, int* at_column, bool log_y = false) {
         headless::OffscreenCanvas canvas(w, h);
         vtkNew<vtkContextView> view;
         view->SetRenderWindow(canvas.window());
         ChartOptions o;
         o.legend = false;
+        o.log_y = log_y;
         add_chart(view, {c}, o);
         const auto px = canvas.pixels();
         const auto colour = bytes(palette_color(c.color));
@@ -236,6 +237,13 @@ TEST(ChartPixels, ErrorBarsAreDrawnInTheCurvesColourOverTheirLength) {
     c.y_error.clear();
     const int without = longest_run(c, &column);
     EXPECT_LT(without, h / 12) << "only markers";
+    // On a log axis, y = 1, 10, 100 (0 to 2 decades) with 10 -+ 15: the lower end is not positive,
+    // so the bar reaches down to the axis, from log10(25) = 1.4 to the padded floor -0.08, about
+    // 0.68 of the plot's height; cut at the point it would be 0.4 decade, about 0.18 of it.
+    c.y = {1, 10, 100};
+    c.y_error = {0, 15, 0};
+    EXPECT_GT(longest_run(c, &column, true), h / 3) << "the bar reaches the log axis";
+    EXPECT_NEAR(column, w / 2, w / 8);
     c.y_error = {0, 0.4};
     vtkNew<vtkContextView> view;
     EXPECT_THROW(add_chart(view, {c}, ChartOptions{}), UserError) << "y_error of another length";
