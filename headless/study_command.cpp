@@ -288,8 +288,9 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
         std::cout << fmt::format("  {:<40} n = {}\n", study.points[s.point].label, s.runs.size());
     for (const auto& p : problems) std::cout << "  warning: " << p << "\n";
 #ifdef PACKLAB_HAVE_RENDER
-    // The figures and the report at the end of the study, not after a stop: the user asked to stop.
-    if (!stopped) {
+    // The figures and the report over what has finished, after a stop too (a few seconds): the
+    // report then marks the runs left, so a stopped study can be looked at before it is resumed.
+    {
         StudyReportInput report{&study, &summaries, fits, write_study_figures(study, summaries, fits, dir.string(), std::cout),
                                 dir.string(), command_line(a)};
         std::cout << fmt::format("study {}: report {}\n", study.name, write_study_report(report));

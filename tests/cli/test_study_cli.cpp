@@ -65,6 +65,11 @@ TEST(StudyCli, AStoppedStudyResumesWithoutRerunningFinishedRunsAndAggregates) {
         if (slurp(d.path() / "run.json").find("\"state\": \"finished\"") != std::string::npos) ++finished_before;
     ASSERT_GE(finished_before, 1);
     ASSERT_LT(finished_before, 4);
+    // The stopped study's report marks the runs not finished (the runs table's rows of class
+    // "error"; this study has no fits, whose failed rows are marked so too).
+    const std::string html = slurp(out / "index.html");
+    EXPECT_EQ(count_of(html, "<tr class=\"error\">"), 4 - finished_before) << html;
+    EXPECT_NE(html.find(fmt::format("4 runs, {} finished", finished_before)), std::string::npos) << html;
     // Each run's log records every start of it ("threads:" opens every packlab run).
     auto starts = [&] {
         int n = 0;
