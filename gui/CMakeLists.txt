@@ -17,9 +17,14 @@ add_library(packlab_gui_lib STATIC
   scene_panel.cpp
   metrics_panel.cpp
   compare_view.cpp
+  study_folder.cpp
+  study_runner.cpp
+  study_view.cpp
   main_window.cpp
 )
 target_include_directories(packlab_gui_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The Study tab runs `packlab study`: beside packlab-gui when installed, the build's when built here.
+target_compile_definitions(packlab_gui_lib PRIVATE PACKLAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(packlab_gui_lib PUBLIC packlab_render packlab_core Qt5::Widgets
   VTK::GUISupportQt VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::ViewsContext2D VTK::ChartsCore
   VTK::RenderingContextOpenGL2 VTK::RenderingFreeType VTK::RenderingAnnotation)
@@ -45,6 +50,11 @@ if(PACKLAB_BUILD_TESTS)
   target_compile_definitions(test_gui PRIVATE PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}" PACKLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PACKLAB_GUI_TEST_PLUGIN_DIR="${_gui_plugins}")
   add_dependencies(test_gui gui_test_radius_plugin coordination voronoi vem)
+  # The Study tab's tests run the real packlab study over the quick scene (its four metrics).
+  add_executable(test_gui_study "${_gui_tests}/test_gui_study.cpp")
+  target_link_libraries(test_gui_study PRIVATE packlab_gui_lib Qt5::Test)
+  target_compile_definitions(test_gui_study PRIVATE PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}" PACKLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_gui_study packlab vem pore_size density_fluctuation voronoi coordination)
   # RENDERING.md: OSMesa or the GLX shim in the GUI would capture its GL calls on a desktop with a
   # vendor driver. ldd lists every library the executable loads, directly or through others.
   add_test(NAME gui.links_no_osmesa
@@ -58,6 +68,13 @@ if(PACKLAB_BUILD_TESTS)
     add_test(NAME gui.${_case}
       COMMAND ${PACKLAB_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_gui> ${_case})
     set_tests_properties(gui.${_case} PROPERTIES LABELS gui TIMEOUT 300 RESOURCE_LOCK xvfb
+      ENVIRONMENT "OMP_WAIT_POLICY=passive;QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/tests/gui/config")
+  endforeach()
+  foreach(_case opens_a_study_folder opens_a_run_from_a_study_row starts_stops_and_resumes_a_study
+          closing_during_a_study_asks_and_stops_it destroying_the_window_stops_its_study)
+    add_test(NAME gui.study.${_case}
+      COMMAND ${PACKLAB_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_gui_study> ${_case})
+    set_tests_properties(gui.study.${_case} PROPERTIES LABELS gui TIMEOUT 600 RESOURCE_LOCK xvfb
       ENVIRONMENT "OMP_WAIT_POLICY=passive;QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/tests/gui/config")
   endforeach()
 endif()

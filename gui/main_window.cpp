@@ -2,6 +2,7 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QCloseEvent>
 #include <QComboBox>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -27,6 +28,7 @@
 #include "packlab/version.hpp"
 #include "scene_panel.hpp"
 #include "slice_widget.hpp"
+#include "study_view.hpp"
 #include "view3d_widget.hpp"
 #include "vtk_canvas.hpp"
 
@@ -59,11 +61,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_metrics = new MetricsPanel(m_registry, m_tabs);
     m_scene = new ScenePanel(m_registry, m_tabs);
     m_compare = new CompareView(m_registry, m_tabs);
+    m_study = new StudyView(m_tabs);
     m_tabs->addTab(m_view3d, tr("3D"));
     m_tabs->addTab(m_slice, tr("Slice"));
     m_tabs->addTab(m_metrics, tr("Metrics"));
     m_tabs->addTab(m_scene, tr("Run"));
     m_tabs->addTab(m_compare, tr("Compare"));
+    m_tabs->addTab(m_study, tr("Study"));
     setCentralWidget(m_tabs);
 
     auto* bar = addToolBar(tr("View"));
@@ -81,7 +85,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
     QMenu* file = menuBar()->addMenu(tr("&File"));
     file->addAction(tr("&Open Packing or Scene..."), this, [this] { open_dialog(false); }, QKeySequence::Open);
-    file->addAction(tr("Open Run &Folder..."), this, [this] { open_dialog(true); });
+    file->addAction(tr("Open Run or Study &Folder..."), this, [this] { open_dialog(true); });
     m_recent_menu = file->addMenu(tr("Open &Recent"));
     file->addSeparator();
     file->addAction(tr("&Export View as PNG..."), this, [this] { export_dialog(); }, QKeySequence(tr("Ctrl+E")));
@@ -123,6 +127,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         m_live.reset();
         statusBar()->showMessage(tr("run finished"), 10000);
     });
+    connect(m_study, &StudyView::open_run, this, [this](const QString& run_folder) {
+        if (open_path(run_folder)) show_tab("3D");
+    });
+    connect(m_study, &StudyView::message, this, [this](const QString& m) { statusBar()->showMessage(m, 20000); });
     connect(m_scene, &ScenePanel::run_stopped, this, [this](bool, const QString& message) {
         m_live.reset();  // the last snapshot stays open as an ordinary packing
         statusBar()->showMessage(message, 20000);
@@ -138,6 +146,11 @@ MainWindow::~MainWindow() {
     // before QObject deletes the children: delete the tabs first (their destructors stop a running
     // scene within a second and join a metric being computed).
     delete m_tabs;
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+    if (m_study->confirm_close()) event->accept();
+    else event->ignore();
 }
 
 std::shared_ptr<PackingDocument> MainWindow::current_document() const {
@@ -166,7 +179,10 @@ bool MainWindow::open_path(const QString& path, double box_edge) {
                                                1.0, 0.0, 1e300, 10, &ok);
             if (!ok) return false;
         }
-        if (QFileInfo(path).suffix() == "toml") {
+        if (is_study_folder(path)) {
+            m_study->open_folder(path);
+            show_tab("Study");
+        } else if (QFileInfo(path).suffix() == "toml") {
             m_scene->load_scene(p);
             show_tab("Run");
         } else {
@@ -325,7 +341,7 @@ bool MainWindow::export_view(const QString& png_path) {
     else if (tab == m_slice) image = m_slice->canvas()->snapshot();
     else if (tab == m_metrics) image = m_metrics->chart()->canvas()->snapshot();
     else if (tab == m_scene) image = m_scene->history_chart()->canvas()->snapshot();
-    else image = m_compare->grab().toImage();
+    else image = tab->grab().toImage();  // Compare, Study: Qt widgets
     // Save beside and rename, so a failed write never leaves half a file.
     const QString temp = png_path + ".tmp.png";
     if (image.isNull() || !image.save(temp, "PNG") || (QFile::exists(png_path) && !QFile::remove(png_path)) ||
@@ -340,7 +356,7 @@ bool MainWindow::export_view(const QString& png_path) {
 
 void MainWindow::open_dialog(bool folder) {
     const QString path =
-        folder ? QFileDialog::getExistingDirectory(this, tr("Open a run folder"))
+        folder ? QFileDialog::getExistingDirectory(this, tr("Open a run or study folder"))
                : QFileDialog::getOpenFileName(this, tr("Open a packing or a scene"), QString(),
                                               tr("Packings and scenes (*.packing *.data *.lammps *.xyz *.extxyz *.toml);;"
                                                  "All files (*)"));

@@ -19,6 +19,7 @@ class CompareView;
 class MetricsPanel;
 class ScenePanel;
 class SliceWidget;
+class StudyView;
 class View3DWidget;
 
 class MainWindow : public QMainWindow {
@@ -28,14 +29,15 @@ public:
     explicit MainWindow(QWidget* parent = nullptr);
     ~MainWindow() override;
 
-    // Opens a packing file, a run folder or a scene (*.toml). On failure shows an error dialog
+    // Opens a packing file, a run folder, a study folder (study.toml + runs/: the Study tab) or a
+    // scene (*.toml). On failure shows an error dialog
     // (non-blocking), keeps what was open and returns false.
     // Plain x y z r columns ask for the box edge (m) unless `box_edge` > 0 gives it.
     bool open_path(const QString& path, double box_edge = 0.0);
     // Writes the current tab's view (3D, slice, chart, run history, comparison) as a PNG.
     bool export_view(const QString& png_path);
     void set_color_by(const QString& quantity);
-    void show_tab(const QString& name);  // "3D", "Slice", "Metrics", "Run", "Compare"
+    void show_tab(const QString& name);  // "3D", "Slice", "Metrics", "Run", "Compare", "Study"
 
     const Registry& registry() const { return m_registry; }
     std::shared_ptr<PackingDocument> current_document() const;
@@ -45,7 +47,11 @@ public:
     MetricsPanel* metrics() const { return m_metrics; }
     ScenePanel* scene_panel() const { return m_scene; }
     CompareView* compare() const { return m_compare; }
+    StudyView* study_view() const { return m_study; }
     QString last_error() const { return m_last_error; }
+
+protected:
+    void closeEvent(QCloseEvent* event) override;  // a running study: asks, and stops it first
 
 private:
     void add_document(std::shared_ptr<PackingDocument> doc, bool replace_live);
@@ -70,6 +76,7 @@ private:
     MetricsPanel* m_metrics;
     ScenePanel* m_scene;
     CompareView* m_compare;
+    StudyView* m_study;
     QComboBox* m_doc_box;
     QComboBox* m_color_box;
     QMenu* m_recent_menu;
