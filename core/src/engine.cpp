@@ -252,7 +252,7 @@ void Engine::step_kernel() {
         vec.n = n;
         vec.x = x; vec.y = y; vec.z = z; vec.r = r; vec.vx = vx; vec.vy = vy; vec.vz = vz; vec.m = m; vec.id = id;
         vec.body = &body[0].x;
-        vec.list = {m_grouped.start.data(), m_grouped.rows.data(), m_grouped.count.data(), m_grouped.slots.data(),
+        vec.list = {m_grouped.start.data(), m_grouped.rows.data(), m_grouped.count.data(), m_grouped.neighbors.data(),
                     m_grouped.pair.empty() ? nullptr : m_grouped.pair.data()};
         // With one law, entry 0 holds it (pair types then all read index 0).
         std::size_t first = 0;

@@ -27,14 +27,14 @@ void group_neighbor_list(const NeighborList& list, int width, const int* species
         out.rows[g] = rows;
         total += rows * w;
     }
-    out.slots.assign(static_cast<std::size_t>(total), 0);
+    out.neighbors.assign(static_cast<std::size_t>(total), 0);
     if (species) out.pair.assign(static_cast<std::size_t>(total), 0);
     else out.pair.clear();
     for (std::int64_t i = 0; i < n; ++i) {
         std::int64_t slot = out.start[i / w] + i % w;
         for (std::int32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k, slot += w) {
             const std::int32_t j = list.neighbors[k];
-            out.slots[slot] = j;
+            out.neighbors[slot] = j;
             if (species) out.pair[slot] = species[i] * n_species + species[j];
         }
     }

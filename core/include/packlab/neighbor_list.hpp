@@ -20,12 +20,13 @@ struct NeighborList {
 
 // The same list regrouped for the vector force loops (core/src/simd_forces.hpp): `width`
 // consecutive particles per group, their rows interleaved lane by lane. The m-th neighbour of
-// particle g*width + l is slots[start[g] + m*width + l] for m < count[g*width + l]; rows[g] is the
-// largest count in group g; count is padded with zeros to whole groups, and padding slots hold 0.
-// pair (empty unless asked for) holds each slot's pair type species_i * n_species + species_j.
+// particle g*width + l is neighbors[start[g] + m*width + l] for m < count[g*width + l]; rows[g] is
+// the largest count in group g; count is padded with zeros to whole groups, and padding slots hold
+// 0. pair (empty unless asked for) holds each slot's pair type species_i * n_species + species_j.
+// (Not named `slots`: this header reaches the GUI, where Qt defines `slots` as a macro.)
 struct GroupedNeighborList {
     int width = 1;
-    std::vector<std::int32_t> start, rows, count, slots, pair;
+    std::vector<std::int32_t> start, rows, count, neighbors, pair;
     std::int64_t groups() const { return static_cast<std::int64_t>(rows.size()); }
 };
 
