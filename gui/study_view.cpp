@@ -21,6 +21,7 @@
 #include <QVBoxLayout>
 
 #include <algorithm>
+#include <set>
 
 #include "study_runner.hpp"
 
@@ -222,7 +223,10 @@ void StudyView::open_folder(const QString& dir) {
 
 void StudyView::load(const QString& dir) {
     m_study = read_study_folder(dir);  // throws before anything shown changes
-    if (!running()) m_out_dir->setText(m_study.dir);
+    if (!running()) {
+        m_out_dir->setText(m_study.dir);
+        m_status->setText(tr("Double-click a point or a run to open its run folder."));
+    }
     show_study();
 }
 
@@ -250,15 +254,33 @@ void StudyView::update_title() {
                        .arg(done)
                        .arg(total);
     if (!m_study.has_summary) text += tr(" (no study.json yet: it is written when the study ends or stops)");
+    // The swept keys with one value over all points: said once here instead of a column each.
+    const QStringList varying = varying_keys();
+    QStringList fixed;
+    for (const QString& k : m_study.keys)
+        if (!varying.contains(k) && !m_study.points.empty() && m_study.points.front().set.count(k))
+            fixed << QString("%1 = %2").arg(k, m_study.points.front().set.at(k)).toHtmlEscaped();
+    if (!fixed.isEmpty()) text += tr("<br>the same at every point: %1").arg(fixed.join(", "));
     m_title->setText(text);
     m_progress->setRange(0, std::max<int>(1, static_cast<int>(total)));
     m_progress->setValue(static_cast<int>(done));
 }
 
+QStringList StudyView::varying_keys() const {
+    QStringList out;
+    for (const QString& k : m_study.keys) {
+        std::set<QString> seen;
+        for (const auto& p : m_study.points) seen.insert(p.set.count(k) ? p.set.at(k) : QString("(base)"));
+        if (seen.size() > 1 || m_study.points.size() < 2) out << k;
+    }
+    return out;
+}
+
 void StudyView::show_points() {
     m_points->clear();
     QStringList header = {tr("point")};
-    for (const QString& k : m_study.keys) header << k;
+    const QStringList keys = varying_keys();  // the others are in the title
+    for (const QString& k : keys) header << k;
     header << tr("n") << tr("runs finished");
     for (const QString& s : m_study.scalars) header << s;
     m_points->setColumnCount(header.size());
@@ -281,7 +303,7 @@ void StudyView::show_points() {
         auto* label = cell(p.label);
         label->setData(Qt::UserRole, run);
         m_points->setItem(row, col++, label);
-        for (const QString& k : m_study.keys) m_points->setItem(row, col++, cell(p.set.count(k) ? p.set.at(k) : QString()));
+        for (const QString& k : keys) m_points->setItem(row, col++, cell(p.set.count(k) ? p.set.at(k) : QString()));
         m_points->setItem(row, col++, cell(QString::number(p.n)));
         int finished = 0;
         for (const auto& r : m_study.runs) finished += r.point == p.label && r.finished();

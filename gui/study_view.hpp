@@ -63,6 +63,7 @@ private:
     void load(const QString& dir);
     void show_study();
     void show_points();
+    QStringList varying_keys() const;  // the swept keys whose value differs between points
     void show_runs();
     void show_fits();
     void show_tables();

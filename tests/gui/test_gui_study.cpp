@@ -160,8 +160,13 @@ private slots:
         // Every scalar study.json carries is a column, none other (the view names no metric).
         QStringList scalars = points.at(0).toObject().value("mean").toObject().keys();
         for (const QString& s : scalars) QVERIFY2(column_of(t, s) > 0, qPrintable(s));
-        // point, the swept keys, n, runs finished, the scalars
-        QCOMPARE(t->columnCount(), 1 + summary.value("keys").toArray().size() + 2 + scalars.size());
+        // point, the one swept key that varies (n_void), n, runs finished, the scalars; the keys
+        // with one value at every point are named once, in the title.
+        QCOMPARE(summary.value("keys").toArray().size(), 4);
+        QCOMPARE(t->columnCount(), 1 + 1 + 2 + scalars.size());
+        const QString title = view->findChild<QLabel*>("study_title")->text();
+        QVERIFY2(title.contains("protocol.n_structural = 150") && title.contains("protocol.steps_per_cycle = 800"),
+                 qPrintable(title));
         for (int row = 0; row < 2; ++row) {
             const QJsonObject p = points.at(row).toObject();
             QCOMPARE(cell_text(t, row, 0), p.value("label").toString());
@@ -334,6 +339,50 @@ private slots:
         const FolderContents run = inspect_folder((out + "/runs/base-s1").toStdString());
         QCOMPARE(QString::fromStdString(run.state), QString("stopped"));
         QVERIFY(!run.stale);
+    }
+
+    // The screenshots in docs/gui.md, made here at 1024x768 (the smallest size issue 15 asks
+    // for) on a tiny study with one real figure: the Points tab and the Figures tab. Checks that
+    // the controls and the points' first columns lie within the window (widget geometry).
+    void screenshots_of_the_study_tab() {
+        const QString file = write_text(m_dir.filePath("shot.toml"),
+                                        tiny_study_text("1, 2") + "[[figure]]\nname = \"cn_vs_n_void\"\n"
+                                                                  "x = \"protocol.n_void\"\ny = \"vem.cn\"\nfit = \"cn_line\"\n");
+        const QString out = m_dir.filePath("shot");
+        QProcess p;
+        p.setProcessChannelMode(QProcess::MergedChannels);
+        p.start(QString(PACKLAB_BINARY_DIR) + "/headless/packlab", {"study", file, "-o", out, "--no-report"});
+        QVERIFY(p.waitForFinished(300000));
+        QVERIFY2(p.exitStatus() == QProcess::NormalExit && p.exitCode() == 0, p.readAll().constData());
+        auto w = window();
+        w->resize(1024, 768);
+        QVERIFY(w->open_path(out));
+        QTest::qWait(200);
+        StudyView* view = w->study_view();
+        // The window really is 1024x768 (a layout too wide for it would have grown it).
+        QCOMPARE(w->size(), QSize(1024, 768));
+        const QRect visible(0, 0, 1024, 768);
+        auto inside = [&](QWidget* widget) {
+            const QRect r(widget->mapTo(w.get(), QPoint(0, 0)), widget->size());
+            return widget->isVisible() && visible.contains(r);
+        };
+        for (const char* name : {"start_study", "stop_study", "resume_study"}) QVERIFY2(inside(button(w.get(), name)), name);
+        QVERIFY(inside(view->findChild<QWidget*>("study_file")));
+        QVERIFY(inside(view->findChild<QWidget*>("study_output_dir")));
+        QTableWidget* t = view->points_table();
+        QVERIFY(inside(t));
+        for (int c = 0; c < 3; ++c)  // point, the first swept key, the next: readable without scrolling
+            QVERIFY2(t->horizontalHeader()->sectionViewportPosition(c) + t->horizontalHeader()->sectionSize(c) <= t->viewport()->width(),
+                     qPrintable(QString("column %1").arg(c)));
+        const QString points_png = QString(PACKLAB_BINARY_DIR) + "/gui-study-points.png";
+        QVERIFY(w->grab().save(points_png, "PNG"));
+        view->tabs()->setCurrentWidget(view->figure_list());
+        QTest::qWait(100);
+        QCOMPARE(view->figure_list()->count(), 1);
+        QVERIFY(inside(view->figure_list()));
+        const QString figures_png = QString(PACKLAB_BINARY_DIR) + "/gui-study-figures.png";
+        QVERIFY(w->grab().save(figures_png, "PNG"));
+        qInfo("wrote %s and %s", qPrintable(points_png), qPrintable(figures_png));
     }
 };
 
