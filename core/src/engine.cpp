@@ -162,10 +162,15 @@ void Engine::rebuild() {
         order = spatial_order(m_state, m_box, 2.0 * rmax + m_config.skin);
         m_state.permute(order);
     }
-    NeighborList old = std::move(m_list);
+    // With shear history the old list is kept to carry the springs over; without, its storage is
+    // reused (fresh buffers cost page faults every rebuild).
+    NeighborList old;
+    if (m_shear) {
+        old = std::move(m_list);
+        m_list = NeighborList{};
+    }
     std::vector<double> old_sx = std::move(m_shear_x), old_sy = std::move(m_shear_y), old_sz = std::move(m_shear_z);
     std::vector<std::int64_t> old_ids = std::move(m_list_ids);
-    m_list = NeighborList{};
     try {
         build_neighbor_list(m_state, m_box, m_config.skin, m_pairs, m_list, runs_parallel());
     } catch (const std::invalid_argument& e) {
@@ -251,7 +256,7 @@ void Engine::step_kernel() {
     if (!Shear && m_kernel != ForceKernel::scalar) {
         vec.n = n;
         vec.x = x; vec.y = y; vec.z = z; vec.r = r; vec.vx = vx; vec.vy = vy; vec.vz = vz; vec.m = m; vec.id = id;
-        vec.body = &body[0].x;
+        vec.body = reinterpret_cast<const double*>(body);
         vec.list = {m_grouped.start.data(), m_grouped.rows.data(), m_grouped.count.data(), m_grouped.neighbors.data(),
                     m_grouped.pair.empty() ? nullptr : m_grouped.pair.data()};
         // With one law, entry 0 holds it (pair types then all read index 0).
@@ -264,6 +269,15 @@ void Engine::step_kernel() {
         vec.edge = box.edge();
         vec.fx = fx; vec.fy = fy; vec.fz = fz;
     }
+    simd::UpdateInput upd;
+    upd.n = n;
+    upd.x = x; upd.y = y; upd.z = z; upd.vx = vx; upd.vy = vy; upd.vz = vz; upd.fx = fx; upd.fy = fy; upd.fz = fz;
+    upd.r = r; upd.m = m; upd.inv_m = inv_m; upd.x0 = x0; upd.y0 = y0; upd.z0 = z0;
+    upd.body = reinterpret_cast<double*>(body);
+    upd.dt = dt;
+    upd.local_damping = Local ? alpha : 0.0;
+    upd.viscous_damping = GlobalViscous ? c_visc : 0.0;
+    upd.edge = box.edge();
     const std::int64_t groups = m_grouped.groups();
     const bool avx512 = m_kernel == ForceKernel::avx512;
 
@@ -364,6 +378,13 @@ void Engine::step_kernel() {
         }
         }  // scalar loop
         // Every force is known: now damp and move (central differences: v at half steps).
+        if (!Shear && avx512) {
+            // The same update 8 particles at a time (bit-identical: the same operations per lane).
+            const std::int64_t nth = omp_get_num_threads(), tid = omp_get_thread_num();
+            const double mine = simd::update_avx512(upd, groups * tid / nth, groups * (tid + 1) / nth);
+#pragma omp critical(packlab_step_displacement)
+            max_disp = std::max(max_disp, mine);
+        } else {
 #pragma omp for schedule(static) reduction(max : max_disp)
         for (std::int64_t i = 0; i < n; ++i) {
             double gx = fx[i], gy = fy[i], gz = fz[i];
@@ -401,6 +422,7 @@ void Engine::step_kernel() {
             const double disp2 = ddx * ddx + ddy * ddy + ddz * ddz;
             max_disp = std::max(max_disp, disp2);
         }
+        }  // scalar update
     }
     // Current displacement from the rebuild positions is what bounds how far a pair can have
     // closed in since then, so no running maximum is needed.

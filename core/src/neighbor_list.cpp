@@ -2,6 +2,7 @@
 #include "packlab/neighbor_list.hpp"
 
 #include <algorithm>
+#include <omp.h>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -22,8 +23,13 @@ struct CellGrid {
     std::vector<std::int32_t> start;     // n^3 + 1
     std::vector<std::int32_t> particles; // particle indices in cell order
     std::vector<std::int32_t> cell_of;   // per particle
+    std::vector<std::int32_t> fill;      // scratch of the counting sort
 
-    CellGrid(const State& state, const PeriodicBox& box, double min_cell_size) {
+    CellGrid() = default;
+    CellGrid(const State& state, const PeriodicBox& box, double min_cell_size) { assign(state, box, min_cell_size); }
+
+    // (Re)build for `state`, reusing this grid's storage.
+    void assign(const State& state, const PeriodicBox& box, double min_cell_size) {
         const double L = box.edge();
         n = std::max(1, static_cast<int>(std::floor(L / min_cell_size)));
         // Tiny particles in a big box would give more cells than particles: cap at ~2 per particle.
@@ -41,7 +47,7 @@ struct CellGrid {
         }
         for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
         particles.resize(N);
-        std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+        fill.assign(start.begin(), start.end() - 1);
         for (std::size_t i = 0; i < N; ++i) particles[fill[cell_of[i]]++] = static_cast<std::int32_t>(i);
     }
 
@@ -66,6 +72,23 @@ struct CellGrid {
     }
 };
 
+// What the distance test reads, in cell order: each cell's candidates are one contiguous run,
+// and so is a row of three cells along x.
+struct Candidate { double x, y, z, r; };
+
+// Buffers a build keeps for the next one on the same thread: allocating them afresh each time
+// cost page faults comparable to the scan itself (measured with perf on dense.data: about a third
+// of the build was first-touch faults and buffer growth).
+struct BuildScratch {
+    CellGrid grid;
+    std::vector<Candidate> cand;
+    std::vector<std::vector<std::int32_t>> rows;  // per thread
+};
+BuildScratch& build_scratch() {
+    thread_local BuildScratch scratch;
+    return scratch;
+}
+
 }  // namespace
 
 std::vector<std::int32_t> spatial_order(const State& state, const PeriodicBox& box, double cell_size) {
@@ -81,15 +104,21 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
         throw std::invalid_argument("box edge " + std::to_string(box.edge()) +
                                     " is not larger than twice the largest contact distance plus skin (" +
                                     std::to_string(2.0 * cutoff_max) + ", reduced units)");
-    const CellGrid grid(state, box, cutoff_max);
-    const std::int32_t ncell = grid.n * grid.n * grid.n;
-    // The cells around each cell in one flat table (27 per cell, fewer when n < 3).
-    std::vector<std::int32_t> around_start(static_cast<std::size_t>(ncell) + 1, 0), around_cells;
-    around_cells.reserve(static_cast<std::size_t>(ncell) * 27);
-    for (std::int32_t c = 0; c < ncell; ++c) {
-        const auto cells = grid.around(c);
-        around_cells.insert(around_cells.end(), cells.begin(), cells.end());
-        around_start[c + 1] = static_cast<std::int32_t>(around_cells.size());
+    BuildScratch& scratch = build_scratch();
+    scratch.grid.assign(state, box, cutoff_max);
+    const CellGrid& grid = scratch.grid;
+    const int n = grid.n;
+    const std::int32_t ncell = n * n * n;
+    // With fewer than 3 cells per edge the neighbouring cells' images coincide: the distinct cells
+    // around each cell, one by one, in a flat table.
+    std::vector<std::int32_t> around_start, around_cells;
+    if (n < 3) {
+        around_start.assign(static_cast<std::size_t>(ncell) + 1, 0);
+        for (std::int32_t c = 0; c < ncell; ++c) {
+            const auto cells = grid.around(c);
+            around_cells.insert(around_cells.end(), cells.begin(), cells.end());
+            around_start[c + 1] = static_cast<std::int32_t>(around_cells.size());
+        }
     }
 
     const double* x = state.x.data();
@@ -98,44 +127,75 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
     const double* r = state.radius.data();
     const int* sp = state.species.data();
     const std::int64_t* id = state.id.data();
-
-    // Calls visit(j) for every listed neighbour j of i.
-    auto for_each_neighbor = [&](std::int32_t i, auto&& visit) {
-        const int si = sp[i];
-        const std::int32_t home = grid.cell_of[i];
-        for (std::int32_t a = around_start[home]; a < around_start[home + 1]; ++a) {
-            const std::int32_t c = around_cells[a];
-            for (std::int32_t k = grid.start[c]; k < grid.start[c + 1]; ++k) {
-                const std::int32_t j = grid.particles[k];
-                if (j == i || !pairs.has(si, sp[j])) continue;
-                const double dx = box.image(x[i] - x[j]);
-                const double dy = box.image(y[i] - y[j]);
-                const double dz = box.image(z[i] - z[j]);
-                const double cut = r[i] + r[j] + skin;
-                if (dx * dx + dy * dy + dz * dz < cut * cut) visit(j);
-            }
-        }
-    };
+    std::vector<Candidate>& cand = scratch.cand;
+    cand.resize(N);
+    for (std::size_t k = 0; k < N; ++k) {
+        const std::int32_t p = grid.particles[k];
+        cand[k] = Candidate{x[p], y[p], z[p], r[p]};
+    }
 
     list.offsets.assign(N + 1, 0);
     const auto n_signed = static_cast<std::int64_t>(N);
-#pragma omp parallel for schedule(static) if (parallel)
-    for (std::int64_t i = 0; i < n_signed; ++i) {
-        std::int32_t count = 0;
-        for_each_neighbor(static_cast<std::int32_t>(i), [&](std::int32_t) { ++count; });
-        list.offsets[i + 1] = count;
-    }
-    for (std::size_t i = 0; i < N; ++i) list.offsets[i + 1] += list.offsets[i];
-    list.neighbors.resize(static_cast<std::size_t>(list.offsets[N]));
-#pragma omp parallel for schedule(static) if (parallel)
-    for (std::int64_t i = 0; i < n_signed; ++i) {
-        // Sort by the neighbours' stable ids, carried with them (no indirect loads in the sort).
-        thread_local std::vector<std::pair<std::int64_t, std::int32_t>> found;
-        found.clear();
-        for_each_neighbor(static_cast<std::int32_t>(i), [&](std::int32_t j) { found.emplace_back(id[j], j); });
-        std::sort(found.begin(), found.end());
-        std::int32_t* out = list.neighbors.data() + list.offsets[i];
-        for (const auto& f : found) *out++ = f.second;
+    const int max_threads = parallel ? omp_get_max_threads() : 1;
+    std::vector<std::vector<std::int32_t>>& rows = scratch.rows;
+    rows.resize(static_cast<std::size_t>(max_threads));
+    // One pass: each thread lists its contiguous share of the particles into its own buffer, then
+    // copies it into place once the offsets are known. A row depends on i alone, so the list is
+    // the same for any thread count.
+#pragma omp parallel num_threads(max_threads)
+    {
+        const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+        const std::int64_t i_begin = n_signed * t / nt, i_end = n_signed * (t + 1) / nt;
+        std::vector<std::int32_t>& mine = rows[static_cast<std::size_t>(t)];
+        mine.clear();
+        // Sorted by the neighbours' stable ids, carried with them (no indirect loads in the sort).
+        std::vector<std::pair<std::int64_t, std::int32_t>> found;
+        for (std::int64_t i = i_begin; i < i_end; ++i) {
+            found.clear();
+            const double xi = x[i], yi = y[i], zi = z[i], ri = r[i];
+            const int si = sp[i];
+            auto scan = [&](std::int32_t k_begin, std::int32_t k_end) {
+                for (std::int32_t k = k_begin; k < k_end; ++k) {
+                    const Candidate& c = cand[k];
+                    const double dx = box.image(xi - c.x);
+                    const double dy = box.image(yi - c.y);
+                    const double dz = box.image(zi - c.z);
+                    const double cut = ri + c.r + skin;
+                    if (dx * dx + dy * dy + dz * dz >= cut * cut) continue;
+                    const std::int32_t j = grid.particles[k];
+                    if (j != i && pairs.has(si, sp[j])) found.emplace_back(id[j], j);
+                }
+            };
+            const std::int32_t home = grid.cell_of[i];
+            if (n < 3) {
+                for (std::int32_t a = around_start[home]; a < around_start[home + 1]; ++a)
+                    scan(grid.start[around_cells[a]], grid.start[around_cells[a] + 1]);
+            } else {
+                const int cx = home % n, cy = (home / n) % n, cz = home / (n * n);
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int dy = -1; dy <= 1; ++dy) {
+                        const std::int32_t row = grid.cell_index(0, (cy + dy + n) % n, (cz + dz + n) % n);
+                        if (cx >= 1 && cx <= n - 2) {
+                            scan(grid.start[row + cx - 1], grid.start[row + cx + 2]);
+                        } else {
+                            for (int dx = -1; dx <= 1; ++dx) {
+                                const std::int32_t c = row + (cx + dx + n) % n;
+                                scan(grid.start[c], grid.start[c + 1]);
+                            }
+                        }
+                    }
+            }
+            std::sort(found.begin(), found.end());
+            for (const auto& f : found) mine.push_back(f.second);
+            list.offsets[i + 1] = static_cast<std::int32_t>(found.size());
+        }
+#pragma omp barrier
+#pragma omp single
+        {
+            for (std::size_t i = 0; i < N; ++i) list.offsets[i + 1] += list.offsets[i];
+            list.neighbors.resize(static_cast<std::size_t>(list.offsets[N]));
+        }
+        std::copy(mine.begin(), mine.end(), list.neighbors.begin() + list.offsets[i_begin]);
     }
 }
 

@@ -48,6 +48,23 @@ struct ForceInput {
     double* fx = nullptr; double* fy = nullptr; double* fz = nullptr;
 };
 
+// The update after the forces, as the scalar step does it: damping, central differences, wrapping,
+// the neighbour records, and the displacement since the last rebuild.
+struct UpdateInput {
+    std::int64_t n = 0;
+    double* x = nullptr; double* y = nullptr; double* z = nullptr;
+    double* vx = nullptr; double* vy = nullptr; double* vz = nullptr;
+    const double* fx = nullptr; const double* fy = nullptr; const double* fz = nullptr;
+    const double* r = nullptr; const double* m = nullptr; const double* inv_m = nullptr;
+    const double* x0 = nullptr; const double* y0 = nullptr; const double* z0 = nullptr;  // at the last rebuild
+    double* body = nullptr;     // records written: x y z r vx vy vz m
+    double dt = 0.0, local_damping = 0.0, viscous_damping = 0.0, edge = 0.0;
+};
+
+// Update particles [8 g_begin, 8 g_end) (clipped to n); returns the largest squared displacement
+// from x0 among them (0 if none).
+double update_avx512(const UpdateInput& in, std::int64_t g_begin, std::int64_t g_end);
+
 // Contact forces of groups [g_begin, g_end) of W = 8 (AVX-512F) or 4 (AVX2) particles.
 void forces_avx512(const ForceInput& in, std::int64_t g_begin, std::int64_t g_end);
 void forces_avx2(const ForceInput& in, std::int64_t g_begin, std::int64_t g_end);

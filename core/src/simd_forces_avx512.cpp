@@ -136,7 +136,121 @@ void forces(const ForceInput& in, std::int64_t g_begin, std::int64_t g_end) {
     }
 }
 
+// 8 vectors of 8 lanes -> 8 vectors, out[p] lane k = in[k] lane p (fields to records).
+inline void transpose8(const __m512d in[8], __m512d out[8]) {
+    const __m512d t0 = _mm512_unpacklo_pd(in[0], in[1]), t1 = _mm512_unpackhi_pd(in[0], in[1]);
+    const __m512d t2 = _mm512_unpacklo_pd(in[2], in[3]), t3 = _mm512_unpackhi_pd(in[2], in[3]);
+    const __m512d t4 = _mm512_unpacklo_pd(in[4], in[5]), t5 = _mm512_unpackhi_pd(in[4], in[5]);
+    const __m512d t6 = _mm512_unpacklo_pd(in[6], in[7]), t7 = _mm512_unpackhi_pd(in[6], in[7]);
+    const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
+    const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
+    const __m512d u4 = _mm512_shuffle_f64x2(t4, t6, 0x88), u5 = _mm512_shuffle_f64x2(t4, t6, 0xDD);
+    const __m512d u6 = _mm512_shuffle_f64x2(t5, t7, 0x88), u7 = _mm512_shuffle_f64x2(t5, t7, 0xDD);
+    out[0] = _mm512_shuffle_f64x2(u0, u4, 0x88); out[4] = _mm512_shuffle_f64x2(u0, u4, 0xDD);
+    out[2] = _mm512_shuffle_f64x2(u1, u5, 0x88); out[6] = _mm512_shuffle_f64x2(u1, u5, 0xDD);
+    out[1] = _mm512_shuffle_f64x2(u2, u6, 0x88); out[5] = _mm512_shuffle_f64x2(u2, u6, 0xDD);
+    out[3] = _mm512_shuffle_f64x2(u3, u7, 0x88); out[7] = _mm512_shuffle_f64x2(u3, u7, 0xDD);
+}
+
+// PeriodicBox::wrap_near, then PeriodicBox::wrap for a lane that moved more than a box edge (an
+// unstable run: the finite check reports it).
+inline __m512d wrap(__m512d x, __m512d edge, double edge_scalar) {
+    const __m512d zero = _mm512_setzero_pd();
+    const __mmask8 above = _mm512_cmp_pd_mask(x, edge, _CMP_GE_OQ);
+    const __mmask8 below = _mm512_cmp_pd_mask(x, zero, _CMP_LT_OQ);
+    x = _mm512_mask_sub_pd(x, above, x, edge);
+    x = _mm512_mask_add_pd(x, below, x, edge);
+    const __mmask8 outside = static_cast<__mmask8>(_mm512_cmp_pd_mask(x, zero, _CMP_NGE_UQ) |
+                                                   _mm512_cmp_pd_mask(x, edge, _CMP_NLT_UQ));
+    if (outside == 0) return x;
+    alignas(64) double v[8];
+    _mm512_store_pd(v, x);
+    for (int l = 0; l < 8; ++l) {
+        if (!((outside >> l) & 1)) continue;
+        double w = __builtin_fmod(v[l], edge_scalar);
+        if (w < 0.0) w += edge_scalar;
+        if (w >= edge_scalar) w = 0.0;
+        v[l] = w;
+    }
+    return _mm512_load_pd(v);
+}
+
+// F -= alpha |F| sign(v), sign(v) = (v > 0) - (v < 0), as the scalar step.
+inline __m512d local_damp(__m512d g, __m512d f, __m512d v, __m512d alpha) {
+    const __m512d zero = _mm512_setzero_pd();
+    __m512d sign = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(v, zero, _CMP_GT_OQ), zero, _mm512_set1_pd(1.0));
+    sign = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(v, zero, _CMP_LT_OQ), sign, _mm512_set1_pd(-1.0));
+    const __m512d magnitude = _mm512_castsi512_pd(
+        _mm512_and_epi64(_mm512_castpd_si512(f), _mm512_set1_epi64(0x7FFFFFFFFFFFFFFFLL)));
+    return _mm512_sub_pd(g, _mm512_mul_pd(_mm512_mul_pd(alpha, magnitude), sign));
+}
+
+template <bool Local, bool GlobalViscous>
+double update(const UpdateInput& in, std::int64_t g_begin, std::int64_t g_end) {
+    const __m512d edge = _mm512_set1_pd(in.edge);
+    const double h = 0.5 * in.edge;
+    const __m512d half = _mm512_set1_pd(h), neg_half = _mm512_set1_pd(-h);
+    const __m512d dt = _mm512_set1_pd(in.dt), alpha = _mm512_set1_pd(in.local_damping);
+    const __m512d c = _mm512_set1_pd(in.viscous_damping);
+    __m512d largest = _mm512_setzero_pd();
+    for (std::int64_t g = g_begin; g < g_end; ++g) {
+        const std::int64_t i0 = 8 * g;
+        const std::int64_t left = in.n - i0;
+        if (left <= 0) break;
+        const __mmask8 valid = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
+        auto load = [&](const double* p) { return _mm512_maskz_loadu_pd(valid, p + i0); };
+        const __m512d fx = load(in.fx), fy = load(in.fy), fz = load(in.fz);
+        __m512d vx = load(in.vx), vy = load(in.vy), vz = load(in.vz);
+        const __m512d m = load(in.m), inv_m = load(in.inv_m);
+        __m512d gx = fx, gy = fy, gz = fz;
+        if constexpr (Local) {
+            gx = local_damp(gx, fx, vx, alpha); gy = local_damp(gy, fy, vy, alpha); gz = local_damp(gz, fz, vz, alpha);
+        }
+        if constexpr (GlobalViscous) {
+            const __m512d cm = _mm512_mul_pd(c, m);
+            gx = _mm512_sub_pd(gx, _mm512_mul_pd(cm, vx));
+            gy = _mm512_sub_pd(gy, _mm512_mul_pd(cm, vy));
+            gz = _mm512_sub_pd(gz, _mm512_mul_pd(cm, vz));
+        }
+        vx = _mm512_add_pd(vx, _mm512_mul_pd(_mm512_mul_pd(dt, gx), inv_m));
+        vy = _mm512_add_pd(vy, _mm512_mul_pd(_mm512_mul_pd(dt, gy), inv_m));
+        vz = _mm512_add_pd(vz, _mm512_mul_pd(_mm512_mul_pd(dt, gz), inv_m));
+        const __m512d xn = wrap(_mm512_add_pd(load(in.x), _mm512_mul_pd(dt, vx)), edge, in.edge);
+        const __m512d yn = wrap(_mm512_add_pd(load(in.y), _mm512_mul_pd(dt, vy)), edge, in.edge);
+        const __m512d zn = wrap(_mm512_add_pd(load(in.z), _mm512_mul_pd(dt, vz)), edge, in.edge);
+        _mm512_mask_storeu_pd(in.vx + i0, valid, vx); _mm512_mask_storeu_pd(in.vy + i0, valid, vy);
+        _mm512_mask_storeu_pd(in.vz + i0, valid, vz);
+        _mm512_mask_storeu_pd(in.x + i0, valid, xn); _mm512_mask_storeu_pd(in.y + i0, valid, yn);
+        _mm512_mask_storeu_pd(in.z + i0, valid, zn);
+        const __m512d fields[8] = {xn, yn, zn, load(in.r), vx, vy, vz, m};
+        __m512d records[8];
+        transpose8(fields, records);
+        for (int l = 0; l < 8; ++l)
+            if ((valid >> l) & 1) _mm512_store_pd(in.body + 8 * (i0 + l), records[l]);
+        const __m512d ddx = image(_mm512_sub_pd(xn, load(in.x0)), edge, half, neg_half);
+        const __m512d ddy = image(_mm512_sub_pd(yn, load(in.y0)), edge, half, neg_half);
+        const __m512d ddz = image(_mm512_sub_pd(zn, load(in.z0)), edge, half, neg_half);
+        const __m512d disp2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ddx, ddx), _mm512_mul_pd(ddy, ddy)),
+                                            _mm512_mul_pd(ddz, ddz));
+        // std::max(largest, disp2): take disp2 where largest < disp2 (a NaN never wins).
+        largest = _mm512_mask_mov_pd(largest, _mm512_mask_cmp_pd_mask(valid, largest, disp2, _CMP_LT_OQ), disp2);
+    }
+    alignas(64) double lanes[8];
+    _mm512_store_pd(lanes, largest);
+    double out = 0.0;
+    for (double v : lanes) out = out < v ? v : out;
+    return out;
+}
+
 }  // namespace
+
+double update_avx512(const UpdateInput& in, std::int64_t g_begin, std::int64_t g_end) {
+    const bool local = in.local_damping > 0.0, viscous = in.viscous_damping > 0.0;
+    if (local && viscous) return update<true, true>(in, g_begin, g_end);
+    if (local) return update<true, false>(in, g_begin, g_end);
+    if (viscous) return update<false, true>(in, g_begin, g_end);
+    return update<false, false>(in, g_begin, g_end);
+}
 
 void forces_avx512(const ForceInput& in, std::int64_t g_begin, std::int64_t g_end) {
     if (in.viscous) forces<true>(in, g_begin, g_end);

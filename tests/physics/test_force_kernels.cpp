@@ -1,6 +1,6 @@
-// The vector force kernels (AVX2, AVX-512, picked at run time) against the scalar loop: the same
-// pair forces summed in the same order with the same IEEE operations, so the trajectories must be
-// bit-identical (core/src/simd_forces.hpp), not merely close.
+// The vector force kernels (AVX2, AVX-512, picked at run time; AVX-512 also vectorises the update)
+// against the scalar loop: the same pair forces summed in the same order with the same IEEE
+// operations, so the trajectories must be bit-identical (core/src/simd_forces.hpp), not merely close.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -115,6 +115,13 @@ TEST(ForceKernels, Avx2OneLawIsBitIdenticalToScalar) { expect_bit_identical(comp
 TEST(ForceKernels, Avx512WithoutViscousDampingIsBitIdenticalToScalar) {
     Scenario s = compressed_two_species(false, 0.7);
     for (auto& law : s.config.laws) law.viscous_normal = 0.0;
+    expect_bit_identical(s, "avx512");
+}
+
+// Global viscous damping with local damping: every branch of the vector update at once.
+TEST(ForceKernels, Avx512WithGlobalAndLocalDampingIsBitIdenticalToScalar) {
+    Scenario s = compressed_two_species(false, 0.3);
+    s.config.viscous_damping = 0.8;
     expect_bit_identical(s, "avx512");
 }
 

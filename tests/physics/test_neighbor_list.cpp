@@ -1,5 +1,6 @@
 // The cell-list Verlet list against brute force, including small boxes and particles on faces.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include "engine_fixture.hpp"
 #include "packlab/neighbor_list.hpp"
@@ -47,6 +48,26 @@ TEST(NeighborList, EqualsBruteForceOnRandomConfigurations) {
                     EXPECT_FALSE(s.species[i] == 1 && s.species[fast.neighbors[k]] == 1) << "1-1 pair listed";
         }
     }
+}
+
+// Each thread lists its own share of the particles and copies it into place: the list must not
+// depend on how many threads did it, or on whether the build ran in parallel at all.
+TEST(NeighborList, IsTheSameForAnyThreadCount) {
+    const PairTable pairs = two_species_only_self_pairs();
+    const double box = 6.0 * 2.25;
+    const State s = random_state(1001, box, 17, true);
+    NeighborList serial;
+    build_neighbor_list(s, PeriodicBox(box), 0.25, pairs, serial, false);
+    ASSERT_GT(serial.neighbors.size(), 1000u);
+    const int saved = omp_get_max_threads();
+    for (int threads : {1, 2, 3, 7}) {
+        omp_set_num_threads(threads);
+        NeighborList list;
+        build_neighbor_list(s, PeriodicBox(box), 0.25, pairs, list, true);
+        EXPECT_EQ(list.offsets, serial.offsets) << threads << " threads";
+        EXPECT_EQ(list.neighbors, serial.neighbors) << threads << " threads";
+    }
+    omp_set_num_threads(saved);
 }
 
 TEST(NeighborList, RejectsABoxTooSmallForTheMinimumImage) {
