@@ -70,7 +70,8 @@ if(PACKLAB_BUILD_TESTS)
     set_tests_properties(gui.${_case} PROPERTIES LABELS gui TIMEOUT 300 RESOURCE_LOCK xvfb
       ENVIRONMENT "OMP_WAIT_POLICY=passive;QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/tests/gui/config")
   endforeach()
-  foreach(_case opens_a_study_folder opens_a_run_from_a_study_row starts_stops_and_resumes_a_study
+  foreach(_case opens_a_study_folder opens_a_run_from_a_study_row watches_a_study_run_from_the_command_line
+          starts_stops_and_resumes_a_study
           closing_during_a_study_asks_and_stops_it destroying_the_window_stops_its_study screenshots_of_the_study_tab)
     add_test(NAME gui.study.${_case}
       COMMAND ${PACKLAB_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_gui_study> ${_case})

@@ -1,6 +1,7 @@
 #include "study_view.hpp"
 
 #include <QCheckBox>
+#include <QDateTime>
 #include <QDialog>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -63,6 +64,9 @@ void paint_row(QTableWidget* t, int row, const QColor& colour, const QString& to
 }
 
 QString number(double v) { return QString::number(v, 'g', 5); }
+
+// When DIR/study.json was last written (null when it is not there).
+QDateTime summary_time(const QString& dir) { return QFileInfo(dir + "/study.json").lastModified(); }
 
 }  // namespace
 
@@ -188,7 +192,7 @@ StudyView::StudyView(QWidget* parent)
     });
     connect(m_runner, &StudyRunner::started, this, [this](const QString& folder) {
         m_status->setText(tr("study running in %1").arg(folder));
-        m_watch->start();
+        m_watch->start();  // until the view shows another folder, or none
         update_buttons();
     });
     connect(m_runner, &StudyRunner::failed_to_start, this, [this](const QString& why) {
@@ -222,7 +226,10 @@ void StudyView::open_folder(const QString& dir) {
 }
 
 void StudyView::load(const QString& dir) {
+    const QDateTime time = summary_time(dir);  // before reading: a newer file is read next time
     m_study = read_study_folder(dir);  // throws before anything shown changes
+    m_summary_time = time;
+    m_watch->start();
     if (!running()) {
         m_out_dir->setText(m_study.dir);
         m_status->setText(tr("Double-click a point or a run to open its run folder."));
@@ -465,8 +472,7 @@ void StudyView::stop_study() {
 
 void StudyView::watch() {
     const QString folder = m_runner->folder();
-    if (!m_follow || folder.isEmpty()) return;
-    if (m_study.dir != folder) {
+    if (m_follow && !folder.isEmpty() && m_study.dir != folder) {
         // A new study: its folder becomes readable once packlab has validated the study and
         // written study.toml and runs/.
         if (!is_study_folder(folder)) return;
@@ -477,14 +483,29 @@ void StudyView::watch() {
         }
         return;
     }
+    if (m_study.dir.isEmpty()) return;
+    // Whoever runs the study (this tab, or `packlab study` at a terminal): a new study.json means
+    // it ended or stopped, so everything is read again; else the runs' states are.
+    const bool ours = running() && m_study.dir == folder;  // on_finished reads it again
+    if (!ours && summary_time(m_study.dir) != m_summary_time) {
+        try {
+            load(m_study.dir);
+        } catch (const std::exception&) {
+        }
+        return;
+    }
+    std::vector<QString> before;
+    for (const auto& r : m_study.runs) before.push_back(r.state);
     refresh_run_states(m_study);
+    bool changed = false;
+    for (std::size_t k = 0; k < before.size(); ++k) changed |= before[k] != m_study.runs[k].state;
+    if (!changed) return;  // the table (and where the user scrolled it) stays
     show_runs();
     update_title();
     update_buttons();
 }
 
 void StudyView::on_finished(int exit_code) {
-    m_watch->stop();
     const QString folder = m_runner->folder();
     if (m_follow && is_study_folder(folder)) {
         try {

@@ -4,6 +4,7 @@
 // watch, stop and resume a study through the real `packlab study` (StudyRunner). Double-clicking
 // a point or a run asks the window to open that run folder (open_run).
 #pragma once
+#include <QDateTime>
 #include <QWidget>
 #include <memory>
 
@@ -70,7 +71,9 @@ private:
     void show_figures();
     void update_title();
     void update_buttons();
-    void watch();  // while a study runs: its folder's run states, every second
+    // Every second while a study is shown or started: the run folders' states, and everything
+    // again once study.json is rewritten (the study ended or stopped, wherever it ran).
+    void watch();
     void on_finished(int exit_code);
     void append_log(const QString& line);
 
@@ -94,6 +97,7 @@ private:
     QPlainTextEdit* m_log;
     std::vector<QTableWidget*> m_table_views;
     QString m_last_output;
+    QDateTime m_summary_time;  // study.json's time when the shown study was read
     bool m_follow = false;  // the view shows (or waits for) the folder of the study running here  // the study's last line, for the status when it ends with an error
 };
 

@@ -32,6 +32,7 @@
 #include "main_window.hpp"
 #include "packlab/run_folder.hpp"
 #include "run_worker.hpp"
+#include "study_folder.hpp"
 #include "study_runner.hpp"
 #include "study_view.hpp"
 #include "vtk_canvas.hpp"
@@ -233,6 +234,37 @@ private slots:
         QTRY_COMPARE(w->documents().size(), std::size_t(2));
         QCOMPARE(QDir(QString::fromStdString(w->current_document()->source)).absolutePath(),
                  QDir(dir + "/runs/n_void=150-s1").absolutePath());
+    }
+
+    // A study run at a terminal (`packlab study`, not this tab) is watched too once its folder is
+    // open: the Runs tab follows the run folders' states, and the points' aggregates appear when
+    // the study writes study.json at its end.
+    void watches_a_study_run_from_the_command_line() {
+        const QString file = write_text(m_dir.filePath("cli.toml"), tiny_study_text("1"));
+        const QString out = m_dir.filePath("from_cli");
+        QProcess p;
+        p.setProcessChannelMode(QProcess::MergedChannels);
+        p.start(QString(PACKLAB_BINARY_DIR) + "/headless/packlab", {"study", file, "-o", out, "--no-report"});
+        QVERIFY(p.waitForStarted());
+        QTRY_VERIFY_WITH_TIMEOUT(gui::is_study_folder(out), 60000);
+        auto w = window();
+        QVERIFY(w->open_path(out));
+        StudyView* view = w->study_view();
+        auto finished_rows = [&] {
+            int n = 0;
+            for (int row = 0; row < view->runs_table()->rowCount(); ++row) n += cell_text(view->runs_table(), row, 3) == "finished";
+            return n;
+        };
+        QCOMPARE(view->runs_table()->rowCount(), 2);
+        QVERIFY2(finished_rows() < 2, "the study ended before its folder was opened: nothing to watch");
+        QVERIFY(!view->study().has_summary);
+        QVERIFY(p.waitForFinished(300000));
+        QCOMPARE(p.exitCode(), 0);
+        QTRY_COMPARE_WITH_TIMEOUT(finished_rows(), 2, 5000);
+        QTRY_VERIFY_WITH_TIMEOUT(view->study().has_summary, 5000);
+        QTableWidget* t = view->points_table();
+        for (int row = 0; row < 2; ++row) QCOMPARE(cell_text(t, row, column_of(t, "n")), QString("1"));
+        QVERIFY(column_of(t, "vem.cn") > 0);
     }
 
     // Start, Stop and Resume with the tab's own buttons: the study runs through the real packlab
