@@ -26,6 +26,8 @@ add_library(packlab_core SHARED
   src/metric.cpp
   src/result_io.cpp
   src/analysis.cpp
+  src/result_check.cpp
+  src/provenance.cpp
   src/plugin_loader.cpp
   src/least_squares.cpp
   src/study_fits.cpp

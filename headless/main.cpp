@@ -23,6 +23,7 @@
 #include "packlab/packing.hpp"
 #include "packlab/plugin_loader.hpp"
 #include "packlab/protocol.hpp"
+#include "packlab/provenance.hpp"
 #include "packlab/registry.hpp"
 #include "packlab/run_folder.hpp"
 #include "packlab/scene.hpp"
@@ -261,20 +262,21 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
 
 // ---- analyze -----------------------------------------------------------------------------------------
 
-int analyze_command(const std::string& packing_path, const std::vector<std::string>& metrics, double box,
-                    const std::string& out_dir, bool force, const std::vector<std::string>& plugin_files) {
+int analyze_command(const std::string& packing_path, const std::vector<std::string>& metrics,
+                    const std::vector<std::string>& sets, double box, const std::string& out_dir, bool force,
+                    const std::vector<std::string>& plugin_files) {
     packlab::Registry registry;
     packlab::discover_plugins(plugin_files, registry);
-    const auto requests = packlab::default_metric_requests(registry, metrics);
+    const auto requests = packlab::metric_requests(registry, metrics, sets);
     if (requests.empty()) throw packlab::UserError("analyze: no metric plugins are loaded");
     const packlab::Packing packing = packlab::read_packing(packing_path, box);
-    // Everything is computed before the output folder is touched.
+    // Everything is computed (and checked) before the output folder is touched.
     const auto results = packlab::run_metrics(registry, packing, requests, packing_path);
+    const std::string provenance = packlab::results_provenance_json(
+        registry, requests,
+        fmt::format("\"packing\": {}, \"particles\": {}", packlab::json_string(packing_path), packing.particles.size()));
     packlab::prepare_results_folder(out_dir, force);
     const packlab::FolderLock lock(out_dir);
-    const std::string provenance = fmt::format("{{\"packlab_version\": {}, \"packing\": {}, \"particles\": {}}}",
-                                               packlab::json_string(packlab::version()),
-                                               packlab::json_string(packing_path), packing.particles.size());
     const auto files = packlab::write_results(out_dir, results, provenance);
     print_results(results);
     for (const auto& f : files) std::cout << "wrote " << f << "\n";
@@ -306,6 +308,11 @@ int list_command(const std::vector<std::string>& plugin_files) {
         std::cout << fmt::format("  {} {}  {}\n", p.id, p.version, p.file);
         if (!p.summary.empty()) std::cout << fmt::format("    {}\n", p.summary);
     }
+    // Broken files found on PACKLAB_PLUGIN_PATH or in the plugin folder: skipped, and why.
+    if (!registry.refused().empty()) {
+        std::cout << "refused:\n";
+        for (const auto& r : registry.refused()) std::cout << fmt::format("  {}\n    {}\n", r.file, r.reason);
+    }
     return 0;
 }
 
@@ -332,13 +339,11 @@ int describe_command(const std::string& kind_name, const std::string& name,
     }
     packlab::Registry registry;
     packlab::discover_plugins(plugin_files, registry);
-    const packlab::ComponentInfo* info = registry.find(kind, name);
-    if (!info) {
-        std::vector<std::string> known;
-        for (const auto* c : registry.components())
-            if (c->kind == kind) known.push_back(c->name);
-        throw packlab::UserError(fmt::format("describe {}: unknown {} '{}'; loaded: {}", kind_name, kind_name, name,
-                                             known.empty() ? std::string("none") : fmt::format("{}", fmt::join(known, ", "))));
+    const packlab::ComponentInfo* info = nullptr;
+    try {
+        info = &registry.require(kind, name);
+    } catch (const packlab::UserError& e) {
+        throw packlab::UserError(fmt::format("describe {}: {}", kind_name, e.what()));
     }
     std::cout << fmt::format("{} {} (plugin {} {}, {})\n", kind_name, info->name, info->plugin_id, info->plugin_version,
                              info->plugin_file);
@@ -387,13 +392,16 @@ int main(int argc, char** argv) {
     list->fallthrough();
 
     std::string analyze_packing, analyze_out;
-    std::vector<std::string> analyze_metrics;
+    std::vector<std::string> analyze_metrics, analyze_sets;
     double analyze_box = 0.0;
     bool analyze_force = false;
     CLI::App* analyze = app.add_subcommand("analyze", "compute DOH metrics of a packing file into a folder");
     analyze->fallthrough();
     analyze->add_option("packing", analyze_packing, "packing file (native, LAMMPS data, extended XYZ, x y z r)")->required();
     analyze->add_option("--metric", analyze_metrics, "a metric to compute (repeatable; default: every loaded metric)");
+    analyze->add_option("--set", analyze_sets,
+                        "a metric parameter: METRIC.KEY=VALUE in TOML syntax, e.g. pore_size.samples=100000 "
+                        "(repeatable; `packlab describe metric NAME` lists them)");
     analyze->add_option("--box", analyze_box, "box edge, in the file's length unit, for plain x y z r files");
     analyze->add_option("-o,--output", analyze_out, "output folder (created if missing)")->required();
     analyze->add_flag("--force", analyze_force,
@@ -423,7 +431,7 @@ int main(int argc, char** argv) {
     try {
         if (*run) return run_command(run_args, plugin_files);
         if (*list) return list_command(plugin_files);
-        if (*analyze) return analyze_command(analyze_packing, analyze_metrics, analyze_box, analyze_out, analyze_force, plugin_files);
+        if (*analyze) return analyze_command(analyze_packing, analyze_metrics, analyze_sets, analyze_box, analyze_out, analyze_force, plugin_files);
         if (*describe) return describe_command(describe_kind, describe_name, plugin_files);
         if (*study) {
             g_stop_requested.store(false);
@@ -442,8 +450,15 @@ int main(int argc, char** argv) {
     } catch (const packlab::IoError& e) {
         std::cerr << "packlab: I/O error: " << e.what() << "\n";
         return packlab::exit_io_error;
+    } catch (const packlab::PluginError& e) {
+        std::cerr << "packlab: plugin error: " << e.what() << "\n";
+        return packlab::exit_plugin_error;
     } catch (const std::exception& e) {
         std::cerr << "packlab: internal error: " << e.what() << "\n";
+        return 1;
+    } catch (...) {
+        // The boundaries turn a plugin's odd throws into PluginError; this is the last resort.
+        std::cerr << "packlab: internal error: an exception that is not a std::exception\n";
         return 1;
     }
     return 0;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <ostream>
 #include <sstream>
 
@@ -129,6 +130,37 @@ std::string provenance_rows(const fs::path& run_json, std::uint64_t fallback_see
     return rows;
 }
 
+// Per metric, what results.json's provenance says computed it: "plugin ID VERSION (FILE, HASH);
+// parameters: k = v, ..." as HTML, from OUT/results.json ("" for a metric it does not name).
+std::map<std::string, std::string> metric_provenance(const fs::path& results_json) {
+    std::map<std::string, std::string> out;
+    std::error_code ec;
+    if (!fs::is_regular_file(results_json, ec)) return out;
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(read_text(results_json));
+    } catch (const std::exception& e) {
+        throw UserError(fmt::format("{}: cannot be read for the report: {}", results_json.string(), e.what()));
+    }
+    if (!j.contains("provenance") || !j["provenance"].is_object() || !j["provenance"].contains("metrics") ||
+        !j["provenance"]["metrics"].is_object())
+        return out;
+    for (const auto& [name, m] : j["provenance"]["metrics"].items()) {
+        if (!m.is_object()) continue;
+        std::string params;
+        if (m.contains("parameters") && m["parameters"].is_object())
+            for (const auto& [k, v] : m["parameters"].items())
+                params += fmt::format("{}{} = {}", params.empty() ? "" : ", ", html_escape(k), html_escape(v.dump()));
+        out[name] = fmt::format("<p>computed by plugin <b>{} {}</b> ({}, {}); parameters: {}</p>\n",
+                                html_escape(m.value("plugin", std::string("?"))),
+                                html_escape(m.value("plugin_version", std::string("?"))),
+                                html_escape(m.value("plugin_file", std::string("?"))),
+                                html_escape(m.value("plugin_file_hash", std::string("?"))),
+                                params.empty() ? std::string("none") : params);
+    }
+    return out;
+}
+
 }  // namespace
 
 std::vector<std::string> write_run_report(const ReportInput& in, std::ostream& log) {
@@ -224,6 +256,7 @@ std::vector<std::string> write_run_report(const ReportInput& in, std::ostream& l
 
     h += "<h2>Results</h2>\n";
     if (in.results.empty()) h += "<p>The scene computes no metrics.</p>\n";
+    const auto provenance = metric_provenance(out / "results.json");
     for (const auto& r : in.results) {
         h += fmt::format("<h3>{}</h3>\n<table>\n<tr><th>quantity</th><th>value &plusmn; standard error</th><th>unit</th>"
                          "<th>meaning</th></tr>\n", html_escape(r.metric));
@@ -241,6 +274,7 @@ std::vector<std::string> write_run_report(const ReportInput& in, std::ostream& l
                              html_escape(fit.series), html_escape(fit.model), params, fit.r2);
         }
         for (const auto& w : r.warnings) h += fmt::format("<p class=\"error\">warning: {}</p>\n", html_escape(w));
+        if (const auto found = provenance.find(r.metric); found != provenance.end()) h += found->second;
     }
 
     h += "<h2>Provenance</h2>\n<table>\n";

@@ -40,6 +40,12 @@ target_compile_definitions(test_plugin_loader PRIVATE PACKLAB_TEST_PLUGIN_ROOT="
 packlab_add_test(test_plugin_cli plugins)
 add_dependencies(test_plugin_cli packlab packlab_test_plugins)
 target_compile_definitions(test_plugin_cli PRIVATE PACKLAB_TEST_PLUGIN_ROOT="${PACKLAB_TEST_PLUGIN_ROOT}")
+packlab_add_test(test_metric_host plugins)
+add_dependencies(test_metric_host packlab packlab_test_plugins)
+target_compile_definitions(test_metric_host PRIVATE PACKLAB_TEST_PLUGIN_ROOT="${PACKLAB_TEST_PLUGIN_ROOT}")
+if(TARGET packlab_render)  # packlab run writes a report only then
+  target_compile_definitions(test_metric_host PRIVATE PACKLAB_HAVE_RENDER=1)
+endif()
 # Install into a temporary prefix, build plugins/examples/hello_protocol against it, load it.
 add_test(NAME example_out_of_tree
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/plugins/example_out_of_tree.sh"

@@ -1,6 +1,9 @@
 // Loading *.packlab.so plugins. The versioned C entry point is checked field by field, in the
 // order its layout makes safe (ABI number first: it says how to read the rest), before any C++
 // object crosses the boundary. Every refusal is one line: "plugin FILE: refused: WHAT".
+// The file is opened with lazy binding, so that a plugin built against another C++ standard
+// library ABI (whose functions name symbols the host does not have) still opens far enough for
+// its build tag to be read and refused with the build-tag message, not an "undefined symbol".
 #include "packlab/plugin_loader.hpp"
 
 #include <dlfcn.h>
@@ -72,7 +75,7 @@ Opened open_and_check(const std::string& file) {
     // dlopen searches the library path for a name without a slash; a plugin is always a file.
     const std::string open_path = file.find('/') == std::string::npos ? "./" + file : file;
     dlerror();
-    void* handle = dlopen(open_path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    void* handle = dlopen(open_path.c_str(), RTLD_LAZY | RTLD_LOCAL);
     if (!handle) {
         const char* err = dlerror();
         refuse(file, fmt::format("cannot be opened: {}", one_line(err ? err : "unknown dlopen error")));
@@ -107,6 +110,13 @@ Opened open_and_check(const std::string& file) {
         close_quietly(handle);
         refuse(file, fmt::format("API major {}, host has {} (API {}.{})", major, PACKLAB_API_MAJOR, PACKLAB_API_MAJOR,
                                  PACKLAB_API_MINOR));
+    }
+    if (info->api_minor > PACKLAB_API_MINOR) {
+        // Built against a newer packlab: it may call what this one does not have.
+        const std::uint32_t minor = info->api_minor;
+        close_quietly(handle);
+        refuse(file, fmt::format("API {}.{} is newer than the host's API {}.{} (the plugin needs a newer packlab)",
+                                 PACKLAB_API_MAJOR, minor, PACKLAB_API_MAJOR, PACKLAB_API_MINOR));
     }
     const std::string tag = text_or_null(info->build_tag);
     if (tag != PACKLAB_BUILD_TAG) {
@@ -253,20 +263,28 @@ void discover_plugins(const std::vector<std::string>& explicit_files, Registry& 
         for (const std::string& file : sources[s].files) {
             const std::string real = real_path(file);
             if (seen_files.count(real)) continue;
-            const Opened opened = open_and_check(file);
-            const std::string id = opened.info->id;
-            if (registry.plugin(id)) {
-                const auto found = id_source.find(id);
-                // Loaded before this call, or from an earlier source: that one wins.
-                if (found == id_source.end() || found->second < s) {
-                    close_quietly(opened.handle);
-                    seen_files.insert(real);
-                    continue;
-                }
-            }
-            register_opened(file, opened, registry);  // refuses a duplicate id within one source
             seen_files.insert(real);
-            id_source[id] = s;
+            try {
+                const Opened opened = open_and_check(file);
+                const std::string id = opened.info->id;
+                if (registry.plugin(id)) {
+                    const auto found = id_source.find(id);
+                    // Loaded before this call, or from an earlier source: that one wins.
+                    if (found == id_source.end() || found->second < s) {
+                        close_quietly(opened.handle);
+                        continue;
+                    }
+                }
+                register_opened(file, opened, registry);  // refuses a duplicate id within one source
+                id_source[id] = s;
+            } catch (const UserError& e) {
+                // A file the user named is an error; one found by scanning a folder is skipped, so
+                // that it takes no other plugin down with it. A command that needs it fails then,
+                // and its unknown-component message lists the refused files.
+                if (s == 0) throw;
+                std::cerr << fmt::format("packlab: warning: {}; skipped\n", e.what());
+                registry.add_refused({file, e.what()});
+            }
         }
     }
 }

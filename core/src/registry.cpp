@@ -19,6 +19,11 @@ ComponentKind component_kind_from_name(const std::string& name) {
     throw UserError(fmt::format("unknown component kind '{}'; kinds: protocol, metric", name));
 }
 
+std::string component_origin(const ComponentInfo& info) {
+    return fmt::format("{} '{}' (plugin {} {}, {})", to_string(info.kind), info.name, info.plugin_id,
+                       info.plugin_version, info.plugin_file);
+}
+
 Registry::Entry& Registry::add_entry(ComponentKind kind, const std::string& name, Schema schema) {
     if (const ComponentInfo* other = find(kind, name))
         throw std::runtime_error(fmt::format("{} '{}' is already registered by plugin {} {} ({})", to_string(kind), name,
@@ -39,6 +44,10 @@ void Registry::add_protocol(const std::string& name, Schema schema, ProtocolFact
 }
 
 void Registry::add_metric(const std::string& name, Schema schema, MetricFactory factory) {
+    // The name keys results.json (beside "provenance") and starts the series' file names.
+    if (name.empty() || name.find('/') != std::string::npos || name == "provenance")
+        throw std::runtime_error(fmt::format("metric name '{}' is not allowed (it must be non-empty, without '/', and "
+                                             "not \"provenance\")", name));
     add_entry(ComponentKind::metric, name, std::move(schema)).make_metric = std::move(factory);
 }
 
@@ -63,8 +72,14 @@ const Registry::Entry& Registry::entry(ComponentKind kind, const std::string& na
     std::vector<std::string> known;
     for (const auto& e : m_entries)
         if (e.info.kind == kind) known.push_back(e.info.name);
-    throw UserError(fmt::format("unknown {} '{}'; loaded: {}", to_string(kind), name,
-                                known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", "))));
+    // The component may live in a plugin that was refused: say so, or the user hunts for it.
+    std::string refused;
+    for (const auto& r : m_refused) refused += (refused.empty() ? "" : ", ") + r.file;
+    throw UserError(fmt::format("unknown {} '{}'; loaded: {}{}", to_string(kind), name,
+                                known.empty() ? "none" : fmt::format("{}", fmt::join(known, ", ")),
+                                refused.empty() ? std::string()
+                                                : fmt::format(" (refused plugins, which may hold it: {}; `packlab list` "
+                                                              "says why)", refused)));
 }
 
 const ComponentInfo& Registry::require(ComponentKind kind, const std::string& name) const {
@@ -72,11 +87,17 @@ const ComponentInfo& Registry::require(ComponentKind kind, const std::string& na
 }
 
 std::unique_ptr<Protocol> Registry::make_protocol(const std::string& name) const {
-    return entry(ComponentKind::protocol, name).make_protocol();
+    const Entry& e = entry(ComponentKind::protocol, name);
+    auto made = e.make_protocol ? e.make_protocol() : nullptr;
+    if (!made) throw PluginError(component_origin(e.info) + ": its factory made no object (returned nullptr)");
+    return made;
 }
 
 std::unique_ptr<Metric> Registry::make_metric(const std::string& name, const ParamSet& params) const {
-    return entry(ComponentKind::metric, name).make_metric(params);
+    const Entry& e = entry(ComponentKind::metric, name);
+    auto made = e.make_metric ? e.make_metric(params) : nullptr;
+    if (!made) throw PluginError(component_origin(e.info) + ": its factory made no object (returned nullptr)");
+    return made;
 }
 
 void Registry::begin_plugin(const PluginRecord& plugin) {

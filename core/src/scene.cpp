@@ -125,26 +125,13 @@ const Schema& protocol_schema(const Registry* registry, const std::string& name,
 }
 
 void apply_override(toml::table& root, const std::string& assignment, const Registry* registry) {
-    const auto eq = assignment.find('=');
-    if (eq == std::string::npos || eq == 0)
-        throw UserError(fmt::format("--set '{}': expected KEY=VALUE, e.g. relax.steps=500", assignment));
-    std::string key = assignment.substr(0, eq);
-    const std::string value = assignment.substr(eq + 1);
-    while (!key.empty() && key.back() == ' ') key.pop_back();
-    toml::table parsed;
-    try {
-        parsed = toml::parse("value = " + value, std::string_view{"--set " + key});
-    } catch (const toml::parse_error& e) {
-        throw UserError(fmt::format("--set {}: '{}' is not a TOML value ({}); quote strings: key='\"text\"'", key,
-                                    value, e.description()));
-    }
+    toml::table single;  // {KEY: value}, the last part of the key path
+    const std::vector<std::string> path = parse_assignment(assignment, single);
+    const std::string key = fmt::format("{}", fmt::join(path, "."));
+    const toml::node& value = *single.get(path.back());
     // Check the override on its own first, so a mistake is reported against --set, not the file.
     const std::string where = "--set " + key;
     {
-        std::vector<std::string> path;
-        std::stringstream parts(key);
-        std::string part;
-        while (std::getline(parts, part, '.')) path.push_back(part);
         const auto& schemas = scene_schemas();
         const auto found = std::find_if(schemas.begin(), schemas.end(),
                                         [&](const Schema& s) { return s.component() == path.front(); });
@@ -162,8 +149,6 @@ void apply_override(toml::table& root, const std::string& assignment, const Regi
                 const toml::node* name = root["protocol"]["name"].node();
                 if (!name || !name->is_string())
                     throw UserError(fmt::format("{}: the scene has no [protocol] name", where));
-                toml::table single;
-                single.insert(path[1], *parsed.get("value"));
                 protocol_schema(registry, name->as_string()->get(), where).validate(single, where, "[protocol]");
             }
         } else if (path.front() == "metric") {
@@ -181,16 +166,10 @@ void apply_override(toml::table& root, const std::string& assignment, const Regi
         else if (path.size() != 2)
             throw too_deep(path.front());
         else {
-            toml::table single;
-            single.insert(path[1], *parsed.get("value"));
             found->validate(single, where, fmt::format("[{}]", path.front()));
         }
     }
     toml::table* table = &root;
-    std::stringstream parts(key);
-    std::string part, last;
-    std::vector<std::string> path;
-    while (std::getline(parts, part, '.')) path.push_back(part);
     for (std::size_t k = 0; k + 1 < path.size(); ++k) {
         toml::node* next = table->get(path[k]);
         if (!next) {
@@ -202,10 +181,32 @@ void apply_override(toml::table& root, const std::string& assignment, const Regi
                                         "[[species]] cannot be overridden)", key, path[k]));
         table = next->as_table();
     }
-    table->insert_or_assign(path.back(), *parsed.get("value"));
+    table->insert_or_assign(path.back(), value);
 }
 
 }  // namespace
+
+std::vector<std::string> parse_assignment(const std::string& assignment, toml::table& into) {
+    const auto eq = assignment.find('=');
+    if (eq == std::string::npos || eq == 0)
+        throw UserError(fmt::format("--set '{}': expected KEY=VALUE, e.g. relax.steps=500", assignment));
+    std::string key = assignment.substr(0, eq);
+    const std::string value = assignment.substr(eq + 1);
+    while (!key.empty() && key.back() == ' ') key.pop_back();
+    toml::table parsed;
+    try {
+        parsed = toml::parse("value = " + value, std::string_view{"--set " + key});
+    } catch (const toml::parse_error& e) {
+        throw UserError(fmt::format("--set {}: '{}' is not a TOML value ({}); quote strings: key='\"text\"'", key,
+                                    value, e.description()));
+    }
+    std::vector<std::string> path;
+    std::stringstream parts(key);
+    for (std::string part; std::getline(parts, part, '.');) path.push_back(part);
+    if (path.empty()) throw UserError(fmt::format("--set '{}': expected KEY=VALUE, e.g. relax.steps=500", assignment));
+    into.insert_or_assign(path.back(), *parsed.get("value"));
+    return path;
+}
 
 const std::vector<Schema>& scene_schemas() {
     static const std::vector<Schema> schemas = make_schemas();

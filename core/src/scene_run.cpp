@@ -11,6 +11,7 @@
 #include "packlab/error.hpp"
 #include "packlab/result_io.hpp"
 #include "packlab/packing.hpp"
+#include "packlab/provenance.hpp"
 
 namespace fs = std::filesystem;
 
@@ -65,7 +66,26 @@ bool run_protocol(const Scene& scene, const Registry& registry, const std::strin
     ctx.stop_requested = hooks.stop_requested;
     ctx.on_stage = hooks.on_stage;
     ctx.on_snapshot = hooks.on_snapshot;
-    protocol->run(ctx);
+    // The protocol boundary: packlab's own errors pass with their kind (and exit code); anything
+    // else is the plugin's fault, and the message says whose.
+    try {
+        protocol->run(ctx);
+    } catch (const UserError&) {
+        throw;
+    } catch (const NumericalError&) {
+        throw;
+    } catch (const IoError&) {
+        throw;
+    } catch (const PluginError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw PluginError(fmt::format("{}: failed: {}",
+                                      component_origin(registry.require(ComponentKind::protocol, scene.protocol_name)),
+                                      e.what()));
+    } catch (...) {
+        throw PluginError(fmt::format("{}: threw something that is not a std::exception",
+                                      component_origin(registry.require(ComponentKind::protocol, scene.protocol_name))));
+    }
     if (ctx.interrupted) return false;
     result = std::move(ctx.result);
     return true;
@@ -172,7 +192,10 @@ SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const st
             auto one = run_metrics(registry, outcome.packing, {request});
             for (auto& r : one) outcome.results.push_back(std::move(r));
         }
-        if (!scene.metrics.empty()) write_results(out_dir, outcome.results);
+        // No scene path in it: a resumed run reads the folder's copy, and its results must be
+        // the same bytes as an uninterrupted run's (run.json says what the run was).
+        if (!scene.metrics.empty())
+            write_results(out_dir, outcome.results, results_provenance_json(registry, scene.metrics));
         folder.set_state("finished");
     } catch (const std::exception& e) {
         std::error_code ec;

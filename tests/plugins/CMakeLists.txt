@@ -25,10 +25,15 @@ _test_plugin(tplug_no_symbol no_symbol broken no_symbol.cpp)
 _test_plugin(tplug_bad_abi bad_abi broken bad_fields.cpp BAD_ABI)
 _test_plugin(tplug_bad_size bad_size broken bad_fields.cpp BAD_SIZE)
 _test_plugin(tplug_bad_api bad_api broken bad_fields.cpp BAD_API)
+_test_plugin(tplug_bad_minor bad_minor broken bad_fields.cpp BAD_MINOR)
 _test_plugin(tplug_bad_tag bad_tag broken bad_fields.cpp BAD_TAG)
 _test_plugin(tplug_clash clash broken clash.cpp)
 _test_plugin(tplug_throws throws broken throws.cpp)
+_test_plugin(tplug_metrics metrics metrics metrics.cpp)
+# good.cpp built with the other std::string ABI: it must get the build-tag refusal, which needs
+# the tag read before the loader resolves its (old-ABI) symbols.
+_test_plugin(tplug_old_abi old_abi old_abi good.cpp TEST_PLUGIN_ID="test.old_abi" _GLIBCXX_USE_CXX11_ABI=0)
 
 add_custom_target(packlab_test_plugins DEPENDS
   tplug_good tplug_good_v2 tplug_good_dup tplug_dup_a tplug_dup_b tplug_other tplug_no_symbol
-  tplug_bad_abi tplug_bad_size tplug_bad_api tplug_bad_tag tplug_clash tplug_throws)
+  tplug_bad_abi tplug_bad_size tplug_bad_api tplug_bad_minor tplug_bad_tag tplug_clash tplug_throws tplug_metrics tplug_old_abi)

@@ -155,7 +155,7 @@ TEST_F(PluginCli, DescribeUnknownsExit2ListingWhatExists) {
 }
 
 TEST_F(PluginCli, BadPluginOnTheCommandLineExits2WithOneLine) {
-    for (const std::string name : {"bad_abi", "bad_size", "bad_api", "bad_tag", "no_symbol", "clash", "throws"}) {
+    for (const std::string name : {"bad_abi", "bad_size", "bad_api", "bad_minor", "bad_tag", "no_symbol", "clash", "throws"}) {
         const std::string f = plugin("broken/" + name);
         const RunResult r = run({"--plugin", plugin("good/good"), "--plugin", f, "list"});
         EXPECT_EQ(r.exit_code, 2) << name;
@@ -165,6 +165,53 @@ TEST_F(PluginCli, BadPluginOnTheCommandLineExits2WithOneLine) {
     }
     const RunResult r = run({"--plugin", plugin("broken/bad_api"), "list"});
     EXPECT_TRUE(contains(r.err, "API major 9, host has 0")) << r.err;
+}
+
+// Built with -D_GLIBCXX_USE_CXX11_ABI=0: the build-tag refusal the docs promise, not the dynamic
+// loader's "undefined symbol" (which needs the tag read before the symbols resolve).
+TEST_F(PluginCli, OtherStringAbiPluginGetsTheBuildTagMessage) {
+    const std::string f = plugin("old_abi/old_abi");
+    const RunResult r = run({"--plugin", f, "list"});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err.rfind("packlab: error: plugin " + f + ": refused: build tag \"", 0), 0u) << r.err;
+    EXPECT_TRUE(contains(r.err, "libstdc++-cxx11abi0")) << r.err;
+    EXPECT_FALSE(contains(r.err, "undefined symbol")) << r.err;
+}
+
+// A broken file on PACKLAB_PLUGIN_PATH is skipped with a warning and listed as refused; the
+// other plugins work. A clash refuses the plugin that came second (broken/clash, after good/).
+TEST_F(PluginCli, BrokenFilesOnThePluginPathAreSkippedAndListedAsRefused) {
+    const std::string path = "PACKLAB_PLUGIN_PATH=" + shell_quote(root + "/good:" + root + "/broken");
+    const RunResult r = run({"list"}, path);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(contains(r.out, "test_noop")) << r.out;
+    const std::size_t refused = r.out.find("refused:\n");
+    ASSERT_NE(refused, std::string::npos) << r.out;
+    const std::string listed = r.out.substr(refused);
+    for (const std::string name : {"bad_abi", "bad_size", "bad_api", "bad_minor", "bad_tag", "no_symbol", "clash", "throws"}) {
+        const std::string f = plugin("broken/" + name);
+        EXPECT_TRUE(contains(listed, "  " + f + "\n    plugin " + f + ": refused: ")) << name << "\n" << listed;
+        EXPECT_TRUE(contains(r.err, "packlab: warning: plugin " + f + ": refused: ")) << name << "\n" << r.err;
+    }
+    EXPECT_TRUE(contains(listed, "protocol 'test_noop' is already registered by plugin test.good 1.0.0")) << listed;
+    // The protocol of the good plugin runs beside them.
+    write_file(file("scene.toml"), noop_scene);
+    const RunResult ran = run({"run", file("scene.toml").string(), "-o", file("out").string()}, path);
+    ASSERT_EQ(ran.exit_code, 0) << ran.err;
+    EXPECT_TRUE(contains(slurp(file("out") / "noop-ran.txt"), "ran test.good 1.0.0"));
+}
+
+// A command that needs a component of a refused plugin fails, and says which files were refused.
+TEST_F(PluginCli, ACommandNeedingARefusedPluginNamesTheRefusedFiles) {
+    write_file(file("scene.toml"), "[scene]\nname = \"x\"\n\n[protocol]\nname = \"test_clash_first\"\n");
+    const RunResult r = run({"run", file("scene.toml").string(), "-o", file("out").string()},
+                            "PACKLAB_PLUGIN_PATH=" + shell_quote(root + "/good:" + root + "/broken"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    const std::string last = r.err.substr(r.err.rfind("packlab: error: "));
+    EXPECT_TRUE(contains(last, "unknown protocol 'test_clash_first'")) << last;
+    EXPECT_TRUE(contains(last, "refused plugins, which may hold it: ")) << last;
+    EXPECT_TRUE(contains(last, plugin("broken/clash"))) << last;
+    EXPECT_FALSE(fs::exists(file("out")));
 }
 
 TEST_F(PluginCli, BadPluginStopsARunBeforeItWritesAnything) {

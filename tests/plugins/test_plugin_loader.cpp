@@ -5,8 +5,10 @@
 
 #include <stdlib.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 
 #include "packlab/error.hpp"
@@ -136,6 +138,19 @@ TEST(PluginLoader, RefusesApiMajor) {
                                                  std::to_string(PACKLAB_API_MINOR) + ")");
 }
 
+TEST(PluginLoader, RefusesANewerApiMinor) {
+    expect_refused(plugin("broken/bad_minor"), "API 0." + std::to_string(PACKLAB_API_MINOR + 1) +
+                                                   " is newer than the host's API 0." +
+                                                   std::to_string(PACKLAB_API_MINOR));
+}
+
+// good.cpp built with -D_GLIBCXX_USE_CXX11_ABI=0: its functions name the old std::string ABI's
+// symbols, which the host lacks. The build tag must be read (and refused) before they resolve.
+TEST(PluginLoader, RefusesTheOtherStringAbiByItsBuildTag) {
+    expect_refused(plugin("old_abi/old_abi"), "build tag \"" PACKLAB_COMPILER_TAG "/libstdc++-cxx11abi0/double" +
+                                                  std::to_string(sizeof(double)) + "\", host \"" PACKLAB_BUILD_TAG "\"");
+}
+
 TEST(PluginLoader, RefusesBuildTag) {
     expect_refused(plugin("broken/bad_tag"),
                    "build tag \"gcc-11/libstdc++-cxx11abi0/double8\", host \"" PACKLAB_BUILD_TAG "\"");
@@ -221,18 +236,22 @@ TEST(PluginDiscovery, EarlierPluginPathFolderWins) {
     EXPECT_EQ(record_of(registry, "test.good")->version, "2.0.0");
 }
 
-TEST(PluginDiscovery, SameIdTwiceInOneFolderIsAnError) {
+TEST(PluginDiscovery, SameIdTwiceInOneFolderRefusesTheSecondAndKeepsTheFirst) {
     const std::string path = root + "/dup_dir";
     ScopedEnv env("PACKLAB_PLUGIN_PATH", path.c_str());
     packlab::Registry registry;
-    try {
-        packlab::discover_plugins({}, registry);
-        FAIL() << "not refused";
-    } catch (const packlab::UserError& e) {
-        // Sorted by name: a_good loads, b_good is refused.
-        EXPECT_EQ(std::string(e.what()), "plugin " + plugin("dup_dir/b_good") +
-                                             ": refused: id 'test.good' is already loaded from " + plugin("dup_dir/a_good"));
-    }
+    testing::internal::CaptureStderr();
+    packlab::discover_plugins({}, registry);
+    const std::string err = testing::internal::GetCapturedStderr();
+    // Sorted by name: a_good loads, b_good is refused, with a warning.
+    const std::string why = "plugin " + plugin("dup_dir/b_good") + ": refused: id 'test.good' is already loaded from " +
+                            plugin("dup_dir/a_good");
+    ASSERT_EQ(registry.refused().size(), 1u);
+    EXPECT_EQ(registry.refused()[0].file, plugin("dup_dir/b_good"));
+    EXPECT_EQ(registry.refused()[0].reason, why);
+    EXPECT_EQ(err, "packlab: warning: " + why + "; skipped\n");
+    ASSERT_NE(record_of(registry, "test.good"), nullptr);
+    EXPECT_EQ(record_of(registry, "test.good")->file, plugin("dup_dir/a_good"));
 }
 
 TEST(PluginDiscovery, SameIdTwiceOnTheCommandLineIsAnError) {
@@ -251,17 +270,29 @@ TEST(PluginDiscovery, SameFileReachedTwiceLoadsOnce) {
     EXPECT_NE(record_of(registry, "test.good"), nullptr);
 }
 
-TEST(PluginDiscovery, BrokenPluginInAScannedFolderIsAnError) {
-    const std::string path = root + "/broken";
+// One broken file must not take the others down: each is skipped with a warning and recorded,
+// and the good plugins of the same and later folders load.
+TEST(PluginDiscovery, BrokenPluginsInAScannedFolderAreSkippedAndRecorded) {
+    const std::string path = root + "/good:" + root + "/broken:" + root + "/other";
     ScopedEnv env("PACKLAB_PLUGIN_PATH", path.c_str());
     packlab::Registry registry;
-    try {
-        packlab::discover_plugins({}, registry);
-        FAIL() << "not refused";
-    } catch (const packlab::UserError& e) {
-        EXPECT_NE(std::string(e.what()).find(root + "/broken/"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find(": refused: "), std::string::npos) << e.what();
+    testing::internal::CaptureStderr();
+    packlab::discover_plugins({}, registry);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_TRUE(has_protocol(registry, "test_other"));
+    // In a name clash the plugin that came second is the one refused: test_noop stays test.good's.
+    ASSERT_TRUE(has_protocol(registry, "test_noop"));
+    EXPECT_EQ(registry.find(packlab::ComponentKind::protocol, "test_noop")->plugin_id, "test.good");
+    EXPECT_EQ(registry.find(packlab::ComponentKind::protocol, "test_clash_first"), nullptr);
+    std::set<std::string> refused;
+    for (const auto& r : registry.refused()) {
+        refused.insert(fs::path(r.file).filename().string());
+        EXPECT_EQ(r.reason.rfind("plugin " + r.file + ": refused: ", 0), 0u) << r.reason;
+        EXPECT_NE(err.find("packlab: warning: " + r.reason + "; skipped\n"), std::string::npos) << err;
     }
+    for (const char* name : {"bad_abi", "bad_api", "bad_minor", "bad_size", "bad_tag", "clash", "no_symbol", "throws"})
+        EXPECT_EQ(refused.count(std::string(name) + ".packlab.so"), 1u) << name << "\n" << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), static_cast<long>(registry.refused().size())) << err;
 }
 
 TEST(PluginDiscovery, MissingPluginPathFolderWarnsOnly) {

@@ -27,8 +27,19 @@ public:
     explicit IoError(const std::string& message) : std::runtime_error(message) {}
 };
 
+// A plugin's component broke its contract: it threw something other than the errors above (a
+// std::runtime_error, a bad_alloc, or no std::exception at all), its factory made no object, or
+// its Result is malformed (a wrong metric name, ragged series rows). Not the user's input, not
+// packlab's own bug: the message names the component, its plugin id and version, and the plugin
+// file, so the user knows whom to tell. Front ends print it and exit 5.
+class PluginError : public std::runtime_error {
+public:
+    explicit PluginError(const std::string& message) : std::runtime_error(message) {}
+};
+
 constexpr int exit_user_error = 2;
 constexpr int exit_numerical_error = 3;
 constexpr int exit_io_error = 4;
+constexpr int exit_plugin_error = 5;
 
 }  // namespace packlab

@@ -33,10 +33,22 @@ struct PluginRecord {
     std::string id, version, summary, file;
 };
 
+// A plugin file found by scanning a folder that the loader refused: skipped with a warning, so
+// that one broken file does not take every other plugin down with it.
+struct RefusedPlugin {
+    std::string file;
+    std::string reason;  // the loader's whole one-line message, "plugin FILE: refused: WHAT"
+};
+
+// "metric 'pore_size' (plugin packlab.pore_size 1.0.0, /path/pore_size.packlab.so)": who to blame
+// when a component misbehaves.
+std::string component_origin(const ComponentInfo& info);
+
 class Registry {
 public:
     // Called by plugins from their register function. Throws std::runtime_error on a name clash
-    // (the loader turns it into a refusal naming both plugins).
+    // (the loader turns it into a refusal naming both plugins), and for a metric name that cannot
+    // be a results.json key and a file name stem (empty, with '/', or "provenance").
     void add_protocol(const std::string& name, Schema schema, ProtocolFactory factory);
     void add_metric(const std::string& name, Schema schema, MetricFactory factory);
 
@@ -46,10 +58,16 @@ public:
     std::vector<const ComponentInfo*> components() const;  // sorted by kind, then name
     const std::vector<PluginRecord>& plugins() const { return m_plugins; }
 
-    // Throws UserError naming the known protocols if `name` is not registered.
+    // Throws UserError naming the known protocols if `name` is not registered, PluginError if
+    // its factory makes no object.
     std::unique_ptr<Protocol> make_protocol(const std::string& name) const;
-    // Throws UserError naming the known metrics if `name` is not registered.
+    // Throws UserError naming the known metrics if `name` is not registered, PluginError if its
+    // factory makes no object.
     std::unique_ptr<Metric> make_metric(const std::string& name, const ParamSet& params) const;
+
+    // Plugins refused while scanning folders; an unknown-component error lists them.
+    void add_refused(RefusedPlugin refused) { m_refused.push_back(std::move(refused)); }
+    const std::vector<RefusedPlugin>& refused() const { return m_refused; }
 
     // For the loader: the plugin whose components are being registered now, and its record.
     void begin_plugin(const PluginRecord& plugin);
@@ -66,6 +84,7 @@ private:
     const Entry& entry(ComponentKind kind, const std::string& name) const;
     std::vector<Entry> m_entries;
     std::vector<PluginRecord> m_plugins;
+    std::vector<RefusedPlugin> m_refused;
     PluginRecord m_current;
     std::size_t m_current_first = 0;
 };

@@ -72,6 +72,12 @@ struct Scene {
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {},
                  const Registry* registry = nullptr);
 
+// One --set "dotted.key=VALUE" (VALUE in TOML syntax, e.g. relax.steps=500 or
+// pore_size.samples=100000): returns the key's parts and puts the value into `into` under the
+// last part, ready for Schema::validate. UserError, one line naming the --set, for no '=', an
+// empty key, or a value that is not TOML. Used by scene overrides and `analyze --set`.
+std::vector<std::string> parse_assignment(const std::string& assignment, toml::table& into);
+
 // Every scene component's schema, for `packlab describe` and the docs.
 const std::vector<Schema>& scene_schemas();
 
