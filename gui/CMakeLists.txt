@@ -21,6 +21,7 @@ add_library(packlab_gui_lib STATIC
   study_runner.cpp
   study_view.cpp
   main_window.cpp
+  command_line.cpp
 )
 target_include_directories(packlab_gui_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The Study tab runs `packlab study`: beside packlab-gui when installed, the build's when built here.
@@ -48,8 +49,8 @@ if(PACKLAB_BUILD_TESTS)
   add_executable(test_gui "${_gui_tests}/test_gui.cpp")
   target_link_libraries(test_gui PRIVATE packlab_gui_lib Qt5::Test)
   target_compile_definitions(test_gui PRIVATE PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}" PACKLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    PACKLAB_GUI_TEST_PLUGIN_DIR="${_gui_plugins}")
-  add_dependencies(test_gui gui_test_radius_plugin coordination voronoi vem)
+    PACKLAB_GUI_TEST_PLUGIN_DIR="${_gui_plugins}" PACKLAB_TEST_PLUGIN_ROOT="${PROJECT_BINARY_DIR}/tests/plugins")
+  add_dependencies(test_gui gui_test_radius_plugin coordination voronoi vem packlab_test_plugins)
   # The Study tab's tests run the real packlab study over the quick scene (its four metrics).
   add_executable(test_gui_study "${_gui_tests}/test_gui_study.cpp")
   target_link_libraries(test_gui_study PRIVATE packlab_gui_lib Qt5::Test)
@@ -64,7 +65,7 @@ if(PACKLAB_BUILD_TESTS)
           scene_form_refuses_invalid_values runs_a_tiny_scene_to_the_end runs_a_plain_scene cancel_stops_within_a_second
           opens_every_packing_format live_run_keeps_the_users_view closing_during_a_run_stops_it corrupt_file_keeps_the_packing compares_two_packings
           compares_vem_histories_of_run_folders exports_the_view_as_png colours_by_coordination
-          plugin_on_the_path_shows_up screenshot_for_the_readme)
+          plugin_on_the_path_shows_up broken_plugins_keep_the_window screenshot_for_the_readme)
     add_test(NAME gui.${_case}
       COMMAND ${PACKLAB_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_gui> ${_case})
     set_tests_properties(gui.${_case} PROPERTIES LABELS gui TIMEOUT 300 RESOURCE_LOCK xvfb

@@ -135,8 +135,8 @@ bool CompareView::compare(const QString& metric_series) {
                 continue;
             }
             if (!d->result(metric))
-                d->set_result(m_registry.make_metric(metric, default_metric_requests(m_registry, {metric}).front().params)
-                                  ->compute(d->frame));
+                d->set_result(compute_metric(m_registry, metric,
+                                             default_metric_requests(m_registry, {metric}).front().params, d->frame));
             const Result& r = *d->result(metric);
             if (curves.empty()) options = render::chart_options_for_series(r, series);
             for (auto& c : render::curves_for_series(r, series, d->label, color)) curves.push_back(std::move(c));

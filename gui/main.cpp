@@ -1,8 +1,9 @@
 // packlab-gui: explore packings, run scenes live, compare heterogeneity side by side.
-//   packlab-gui [FILE_OR_FOLDER...]   packings, run folders or scenes to open
+//   packlab-gui [--plugin FILE]... [FILE_OR_FOLDER...]   plugins to load first (as packlab's
+//   --plugin), then packings, run folders or scenes to open
 #include <QApplication>
-#include <QStringList>
 
+#include "command_line.hpp"
 #include "main_window.hpp"
 #include "run_worker.hpp"
 #include "vtk_canvas.hpp"
@@ -14,9 +15,9 @@ int main(int argc, char** argv) {
     QApplication::setApplicationName("packlab-gui");
     QApplication::setOrganizationName("packlab");
     packlab::gui::register_run_types();
-    packlab::gui::MainWindow window;
+    const packlab::gui::CommandLine command = packlab::gui::parse_command_line(QApplication::arguments().mid(1));
+    packlab::gui::MainWindow window(command.plugin_files);
     window.show();
-    const QStringList args = QApplication::arguments();
-    for (int i = 1; i < args.size(); ++i) window.open_path(args[i]);
+    for (const QString& path : command.paths) window.open_path(path);
     return QApplication::exec();
 }

@@ -37,21 +37,29 @@ namespace packlab::gui {
 namespace {
 constexpr int max_recent = 10;
 
-Registry discovered_registry(QString* problem) {
+// As packlab does: the --plugin files first, then PACKLAB_PLUGIN_PATH and the plugin folder. A
+// file that fails is recorded as refused (the scanned ones are by discovery), never fatal: the
+// window opens with every plugin that loads.
+Registry discovered_registry(const std::vector<std::string>& plugin_files) {
     Registry registry;
+    for (const auto& file : plugin_files) {
+        try {
+            load_plugin(file, registry);
+        } catch (const std::exception& e) {
+            registry.add_refused({file, e.what()});
+        }
+    }
     try {
         discover_plugins({}, registry);
     } catch (const std::exception& e) {
-        // A broken plugin on the path must not keep the window from opening: say which, go on.
-        *problem = QString::fromStdString(e.what());
+        registry.add_refused({"(discovery)", e.what()});
     }
     return registry;
 }
 }  // namespace
 
-MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
-    QString plugin_problem;
-    m_registry = discovered_registry(&plugin_problem);
+MainWindow::MainWindow(const std::vector<std::string>& plugin_files, QWidget* parent) : QMainWindow(parent) {
+    m_registry = discovered_registry(plugin_files);
     setWindowTitle(QString("packlab %1").arg(QString::fromStdString(version())));
     resize(1280, 860);
 
@@ -99,12 +107,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     run->addAction(tr("&Cancel"), m_scene, &ScenePanel::cancel_run, QKeySequence(tr("Ctrl+.")));
     QMenu* help = menuBar()->addMenu(tr("&Help"));
     help->addAction(tr("&Plugins"), this, [this] {
-        QString text;
-        for (const auto& p : m_registry.plugins())
-            text += QString("%1 %2: %3\n  %4\n").arg(QString::fromStdString(p.id), QString::fromStdString(p.version),
-                                                    QString::fromStdString(p.summary), QString::fromStdString(p.file));
-        auto* box = new QMessageBox(QMessageBox::Information, tr("Plugins"), text.isEmpty() ? tr("none loaded") : text,
-                                    QMessageBox::Ok, this);
+        auto* box = new QMessageBox(QMessageBox::Information, tr("Plugins"), plugins_text(), QMessageBox::Ok, this);
         box->setAttribute(Qt::WA_DeleteOnClose);
         box->open();
     });
@@ -136,9 +139,24 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         statusBar()->showMessage(message, 20000);
     });
 
-    statusBar()->showMessage(plugin_problem.isEmpty()
+    statusBar()->showMessage(m_registry.refused().empty()
                                  ? tr("%1 plugins loaded").arg(m_registry.plugins().size())
-                                 : tr("plugin problem: %1").arg(plugin_problem));
+                                 : tr("%1 plugins loaded, %2 refused (Help > Plugins says why)")
+                                       .arg(m_registry.plugins().size())
+                                       .arg(m_registry.refused().size()));
+}
+
+QString MainWindow::plugins_text() const {
+    QString text;
+    for (const auto& p : m_registry.plugins())
+        text += QString("%1 %2: %3\n  %4\n").arg(QString::fromStdString(p.id), QString::fromStdString(p.version),
+                                                QString::fromStdString(p.summary), QString::fromStdString(p.file));
+    if (text.isEmpty()) text = tr("none loaded\n");
+    if (!m_registry.refused().empty()) {
+        text += tr("\nRefused:\n");
+        for (const auto& r : m_registry.refused()) text += QString::fromStdString(r.reason) + "\n";
+    }
+    return text;
 }
 
 MainWindow::~MainWindow() {

@@ -26,7 +26,9 @@ class MainWindow : public QMainWindow {
     Q_OBJECT
 public:
     // Plugins are discovered as by packlab (PACKLAB_PLUGIN_PATH, then the build's or install's folder).
-    explicit MainWindow(QWidget* parent = nullptr);
+    // `plugin_files`: loaded first, as `packlab --plugin FILE` (a file that fails is reported in the
+    // status bar and Help > Plugins; the window opens with the others).
+    explicit MainWindow(const std::vector<std::string>& plugin_files = {}, QWidget* parent = nullptr);
     ~MainWindow() override;
 
     // Opens a packing file, a run folder, a study folder (study.toml + runs/: the Study tab) or a
@@ -49,6 +51,8 @@ public:
     CompareView* compare() const { return m_compare; }
     StudyView* study_view() const { return m_study; }
     QString last_error() const { return m_last_error; }
+    // What Help > Plugins shows: the loaded plugins, then the refused files and why.
+    QString plugins_text() const;
 
 protected:
     void closeEvent(QCloseEvent* event) override;  // a running study: asks, and stops it first

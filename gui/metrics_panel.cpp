@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "chart_widget.hpp"
+#include "packlab/analysis.hpp"
 #include "packlab/metric.hpp"
 #include "packlab/render/chart.hpp"
 #include "param_form.hpp"
@@ -141,10 +142,12 @@ bool MetricsPanel::compute() {
     m_worker = std::thread([this, doc, name, params] {
         std::shared_ptr<Result> result;
         std::string error;
+        // compute_metric is the metric boundary: whatever the plugin throws arrives here as one
+        // of packlab's errors naming the metric and its plugin, so the window stays up.
         try {
-            result = std::make_shared<Result>(m_registry.make_metric(name, params)->compute(doc->frame));
+            result = std::make_shared<Result>(compute_metric(m_registry, name, params, doc->frame));
         } catch (const std::exception& e) {
-            error = fmt::format("{}: {}", name, e.what());
+            error = e.what();
         }
         QMetaObject::invokeMethod(
             this,

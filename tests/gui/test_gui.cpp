@@ -25,6 +25,7 @@
 #include <fstream>
 
 #include "chart_widget.hpp"
+#include "command_line.hpp"
 #include "compare_view.hpp"
 #include "main_window.hpp"
 #include "metrics_panel.hpp"
@@ -45,7 +46,9 @@
 
 namespace fs = std::filesystem;
 using namespace packlab;
+using packlab::gui::CommandLine;
 using packlab::gui::MainWindow;
+using packlab::gui::parse_command_line;
 
 namespace {
 
@@ -133,8 +136,8 @@ class GuiTest : public QObject {
     std::string m_packing_a, m_packing_b;
 
     // A fresh window, shown and exposed, with `path` open (when given).
-    std::unique_ptr<MainWindow> window_with(const std::string& path = {}) {
-        auto w = std::make_unique<MainWindow>();
+    std::unique_ptr<MainWindow> window_with(const std::string& path = {}, const std::vector<std::string>& plugins = {}) {
+        auto w = std::make_unique<MainWindow>(plugins);
         w->resize(1100, 800);
         w->show();
         [&] { QVERIFY(QTest::qWaitForWindowExposed(w.get())); }();
@@ -528,6 +531,40 @@ private slots:
         QVERIFY(r);
         // 300 of radius 1 and 300 of 0.7 r_S: mean 0.85 r_S.
         QVERIFY(std::abs(r->scalar("mean_radius")->value - 0.85) < 1e-12);
+    }
+
+    // `packlab-gui --plugin FILE` (tests/plugins/fixtures/metrics.cpp) with broken files on
+    // PACKLAB_PLUGIN_PATH: those are refused and listed in Help > Plugins, the rest load. A metric
+    // that throws 42, one whose factory returns nullptr and one with a ragged series are each a
+    // message naming the metric and its plugin; the window stays and computes the next metric.
+    void broken_plugins_keep_the_window() {
+        const CommandLine command = parse_command_line(
+            {"--plugin", PACKLAB_TEST_PLUGIN_ROOT "/metrics/metrics.packlab.so", QString::fromStdString(m_packing_a)});
+        QCOMPARE(command.paths, QStringList{QString::fromStdString(m_packing_a)});
+        qputenv("PACKLAB_PLUGIN_PATH", PACKLAB_TEST_PLUGIN_ROOT "/broken");
+        auto w = window_with(command.paths.front().toStdString(), command.plugin_files);
+        qunsetenv("PACKLAB_PLUGIN_PATH");
+        const QString plugins = w->plugins_text();
+        QVERIFY2(plugins.contains("test.metrics 0.4.0"), qPrintable(plugins));
+        QVERIFY2(plugins.contains("bad_tag.packlab.so: refused: build tag"), qPrintable(plugins));
+        QVERIFY2(plugins.contains("throws.packlab.so: refused: register failed"), qPrintable(plugins));
+        QVERIFY(w->registry().find(ComponentKind::metric, "coordination"));  // the in-tree ones load too
+        auto* m = w->metrics();
+        QSignalSpy failed(m, &packlab::gui::MetricsPanel::failed);
+        int n = 0;
+        for (const char* name : {"test_throws_int", "test_null", "test_ragged"}) {
+            QVERIFY(m->choose_metric(name));
+            QVERIFY(m->compute());
+            QTRY_VERIFY_WITH_TIMEOUT(!m->busy(), 30000);
+            QCOMPARE(failed.count(), ++n);
+            const QString message = failed.last().at(0).toString();
+            QVERIFY2(message.contains(QString("metric '%1' (plugin test.metrics 0.4.0").arg(name)), qPrintable(message));
+        }
+        QVERIFY(m->choose_metric("test_count"));
+        QVERIFY(m->compute());
+        QTRY_VERIFY_WITH_TIMEOUT(!m->busy(), 30000);
+        QVERIFY(w->current_document()->result("test_count"));
+        QCOMPARE(w->current_document()->result("test_count")->scalar("count")->value, 600.0);  // 300 + 300 particles
     }
 
     // Not a test (not registered with CTest, asserts no time): the slice view's redraw rate on an
