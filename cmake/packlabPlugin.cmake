@@ -8,6 +8,8 @@
 # ${PACKLAB_PLUGIN_DIR} to install beside packlab's own plugins).
 #   OUTPUT_DIRECTORY  put the .packlab.so there instead (tests use this for broken plugins)
 #   NO_INSTALL        do not install it
+# With no CMAKE_BUILD_TYPE (and a single-configuration generator) the plugin is optimised as in
+# Release (-O3 -DNDEBUG), not built at CMake's default -O0.
 function(packlab_add_plugin target)
   cmake_parse_arguments(PARSE_ARGV 1 _pl "NO_INSTALL" "OUTPUT_DIRECTORY" "")
   if(NOT _pl_UNPARSED_ARGUMENTS)
@@ -17,6 +19,13 @@ function(packlab_add_plugin target)
   target_link_libraries(${target} PRIVATE packlab::core)
   set_target_properties(${target} PROPERTIES PREFIX "" SUFFIX ".packlab.so"
     CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
+  # No build type set (CMake's default): CMake adds no optimisation at all, and a metric at -O0 is
+  # several times slower. Build such a plugin as Release would (-O3 -DNDEBUG) instead.
+  get_property(_pl_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
+  if(NOT _pl_multi_config AND NOT CMAKE_BUILD_TYPE)
+    target_compile_options(${target} PRIVATE -O3)
+    target_compile_definitions(${target} PRIVATE NDEBUG)
+  endif()
   if(_pl_OUTPUT_DIRECTORY)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${_pl_OUTPUT_DIRECTORY}")
   elseif(DEFINED PACKLAB_PLUGIN_OUTPUT_DIR)

@@ -33,6 +33,14 @@ cmake --build "$work/hello" >"$work/build.log" 2>&1 || { cat "$work/build.log"; 
 plugin=$work/hello/hello.packlab.so
 [[ -f $plugin ]] || fail "no $plugin"
 
+# An author who sets no build type still gets an optimised plugin (Release flags), not -O0.
+cmake -S "$example" -B "$work/hello_default" -DCMAKE_PREFIX_PATH="$prefix" \
+  >"$work/configure_default.log" 2>&1 || { cat "$work/configure_default.log"; fail "configure the example (no build type)"; }
+cmake --build "$work/hello_default" --verbose >"$work/build_default.log" 2>&1 \
+  || { cat "$work/build_default.log"; fail "build the example (no build type)"; }
+grep -E -- '-c .*hello_protocol\.cpp' "$work/build_default.log" | grep -q -- '-O3' \
+  || { grep -E -- 'hello_protocol\.cpp' "$work/build_default.log"; fail "no build type: the example was not compiled with -O3"; }
+
 cd "$work"
 "$prefix/bin/packlab" --plugin "$plugin" list >"$work/list.txt" 2>&1 || { cat "$work/list.txt"; fail "list"; }
 grep -Eq '^  hello +example\.hello 1\.0\.0$' "$work/list.txt" || { cat "$work/list.txt"; fail "hello not listed"; }
