@@ -46,10 +46,11 @@ target_compile_definitions(test_metric_host PRIVATE PACKLAB_TEST_PLUGIN_ROOT="${
 if(TARGET packlab_render)  # packlab run writes a report only then
   target_compile_definitions(test_metric_host PRIVATE PACKLAB_HAVE_RENDER=1)
 endif()
-# Install into a temporary prefix, build plugins/examples/hello_protocol against it, load it.
+# Install into a temporary prefix, build plugins/examples/hello_protocol and hello_metric against it, run them.
 add_test(NAME example_out_of_tree
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/plugins/example_out_of_tree.sh"
-          "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}/plugins/examples/hello_protocol")
+          "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}/plugins/examples/hello_protocol"
+          "${PROJECT_SOURCE_DIR}/plugins/examples/hello_metric")
 set_tests_properties(example_out_of_tree PROPERTIES LABELS plugins TIMEOUT 300
   ENVIRONMENT "OMP_WAIT_POLICY=passive")
 

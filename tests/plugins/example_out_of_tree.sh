@@ -2,10 +2,12 @@
 # Installs the packlab build into a temporary prefix, builds plugins/examples/hello_protocol
 # against it exactly as a third party would (find_package(packlab) via CMAKE_PREFIX_PATH), and
 # checks that the installed packlab lists the plugin and runs a scene with its protocol.
-# Usage: example_out_of_tree.sh BUILD_DIR EXAMPLE_SOURCE_DIR
+# Then builds plugins/examples/hello_metric the same way and runs it through `packlab analyze`.
+# Usage: example_out_of_tree.sh BUILD_DIR EXAMPLE_SOURCE_DIR [METRIC_EXAMPLE_SOURCE_DIR]
 set -euo pipefail
 build=$1
 example=$2
+metric_example=${3:-}
 work=$(mktemp -d "${TMPDIR:-/tmp}/packlab_example.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 prefix=$work/prefix
@@ -72,4 +74,21 @@ cmake --install "$work/hello" --prefix "$prefix" >/dev/null
 [[ -f $prefix/lib/packlab/plugins/hello.packlab.so ]] || fail "example plugin not installed into the plugin folder"
 "$prefix/bin/packlab" list >"$work/list2.txt" 2>&1 || { cat "$work/list2.txt"; fail "list (installed)"; }
 grep -q "$prefix/lib/packlab/plugins/hello.packlab.so" "$work/list2.txt" || { cat "$work/list2.txt"; fail "installed hello not found"; }
+if [[ -n $metric_example ]]; then
+  cmake -S "$metric_example" -B "$work/hello_metric" -DCMAKE_PREFIX_PATH="$prefix" \
+    >"$work/configure_metric.log" 2>&1 || { cat "$work/configure_metric.log"; fail "configure hello_metric"; }
+  cmake --build "$work/hello_metric" >"$work/build_metric.log" 2>&1 || { cat "$work/build_metric.log"; fail "build hello_metric"; }
+  metric=$work/hello_metric/hello_metric.packlab.so
+  # 8 spheres, 4 of radius 1 and 4 of radius 2, in a box of edge 10 (plain columns): r_S is the
+  # mean radius of species 0, here all of them, 1.5, so mean_radius is exactly 1 r_S.
+  for i in 0 1 2 3 4 5 6 7; do echo "$((1 + i % 2 * 4)) $((1 + i / 2 % 2 * 4)) $((1 + i / 4 * 4)) $((1 + i % 2))"; done >"$work/p.xyzr"
+  "$prefix/bin/packlab" --plugin "$metric" analyze "$work/p.xyzr" --box 10 --metric hello_radius \
+    --set hello_radius.bins=4 -o "$work/metric_out" >"$work/analyze.txt" 2>&1 || { cat "$work/analyze.txt"; fail "analyze with hello_metric"; }
+  grep -q '"mean_radius": {"value": 1,' "$work/metric_out/results.json" || { cat "$work/metric_out/results.json"; fail "mean_radius"; }
+  grep -q '"hello_radius": {"plugin": "example.hello_metric", "plugin_version": "1.0.0"' "$work/metric_out/results.json" \
+    || { cat "$work/metric_out/results.json"; fail "hello_radius provenance"; }
+  grep -q '"parameters": {"bins": 4}' "$work/metric_out/results.json" || { cat "$work/metric_out/results.json"; fail "bins"; }
+  [[ $(wc -l <"$work/metric_out/hello_radius_histogram.csv") -eq 5 ]] \
+    || { cat "$work/metric_out/hello_radius_histogram.csv"; fail "histogram: a header and 4 bins"; }
+fi
 echo "example_out_of_tree: OK"

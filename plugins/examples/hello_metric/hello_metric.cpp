@@ -1,0 +1,72 @@
+// hello_metric: a complete, copyable packlab metric. It measures the particles' radii in units of
+// r_S (Frame::reference_radius): their mean with its standard error, and a histogram as a series.
+//   packlab --plugin build/hello_metric.packlab.so analyze PACKING --metric hello_radius \
+//       --set hello_radius.bins=20 -o out
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "packlab/error.hpp"
+#include "packlab/metric.hpp"
+#include "packlab/plugin.hpp"
+#include "packlab/registry.hpp"
+
+namespace {
+
+class HelloRadius : public packlab::Metric {
+public:
+    explicit HelloRadius(std::int64_t bins) : m_bins(bins) {}
+
+    // compute() may run on any thread and must not change the metric: keep state in locals.
+    packlab::Result compute(const packlab::Frame& frame) const override {
+        const std::size_t n = frame.size();
+        if (n < 2) throw packlab::UserError("hello_radius needs at least 2 particles for a standard error");
+        double sum = 0.0, lo = frame.radius[0], hi = frame.radius[0];
+        for (double r : frame.radius) {
+            sum += r;
+            lo = std::min(lo, r);
+            hi = std::max(hi, r);
+        }
+        const double mean = sum / static_cast<double>(n);
+        double var = 0.0;
+        for (double r : frame.radius) var += (r - mean) * (r - mean);
+        var /= static_cast<double>(n - 1);
+
+        packlab::Result result;
+        result.metric = "hello_radius";  // the registered name (packlab checks it)
+        const double rs = frame.reference_radius;
+        result.scalars.push_back({"mean_radius", mean / rs, std::sqrt(var / static_cast<double>(n)) / rs, "r_S",
+                                  "mean particle radius; error: standard error of the mean"});
+        result.scalars.push_back({"particles", static_cast<double>(n), 0.0, "1", "particles measured (exact)"});
+
+        // A series is a table: every row has one value per column (packlab refuses ragged rows).
+        packlab::ResultSeries histogram{"histogram", {"r_over_rS", "count"}, {}, "radii in equal bins, by bin centre"};
+        const double width = hi > lo ? (hi - lo) / static_cast<double>(m_bins) : 1.0;
+        std::vector<double> counts(static_cast<std::size_t>(m_bins), 0.0);
+        for (double r : frame.radius) {
+            const auto k = std::min<std::size_t>(static_cast<std::size_t>((r - lo) / width), counts.size() - 1);
+            counts[k] += 1.0;
+        }
+        for (std::size_t k = 0; k < counts.size(); ++k)
+            histogram.rows.push_back({(lo + (static_cast<double>(k) + 0.5) * width) / rs, counts[k]});
+        result.series.push_back(std::move(histogram));
+        if (hi == lo) result.warnings.push_back("all radii are equal: the histogram has one filled bin");
+        return result;
+    }
+
+private:
+    std::int64_t m_bins;
+};
+
+void register_hello_metric(packlab::Registry& registry) {
+    packlab::Schema schema("hello_radius", "mean particle radius (r_S) and a histogram of the radii");
+    schema.add(packlab::integer_param("bins", 10, "histogram bins", 1, 10000));
+    // The factory gets the validated parameters (defaults filled in, --set and [[metric]] applied).
+    registry.add_metric("hello_radius", std::move(schema), [](const packlab::ParamSet& p) -> std::unique_ptr<packlab::Metric> {
+        return std::make_unique<HelloRadius>(p.integer("bins"));
+    });
+}
+
+}  // namespace
+
+PACKLAB_PLUGIN("example.hello_metric", "1.0.0", "example metric: particle radii", register_hello_metric)
