@@ -29,7 +29,7 @@ target_link_libraries(packlab_headless_backend PUBLIC
   "-Wl,--no-as-needed" packlab_glx_shim ${PACKLAB_OSMESA_LIBRARY} ${VTK_LIBRARIES} packlab_core)
 vtk_module_autoinit(TARGETS packlab_headless_backend MODULES ${VTK_LIBRARIES})
 
-set(_packlab_sources main.cpp study_command.cpp)
+set(_packlab_sources main.cpp study_command.cpp engine_commands.cpp)
 if(TARGET packlab_render)
   # The render subcommands and the run report use the shared pipelines of core/render.
   list(APPEND _packlab_sources render_command.cpp report.cpp study_figures.cpp study_report.cpp)

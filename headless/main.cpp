@@ -29,6 +29,7 @@
 #include "packlab/scene.hpp"
 #include "packlab/scene_run.hpp"
 #include "packlab/simulation.hpp"
+#include "engine_commands.hpp"
 #include "study_command.hpp"
 #ifdef PACKLAB_HAVE_RENDER
 #include "render_command.hpp"
@@ -416,6 +417,10 @@ int main(int argc, char** argv) {
 
     packlab::headless::StudyArgs study_args;
     CLI::App* study = packlab::headless::add_study_command(app, study_args);
+    packlab::headless::ExportArgs export_args;
+    CLI::App* export_cmd = packlab::headless::add_export_command(app, export_args);
+    packlab::headless::ImportArgs import_args;
+    CLI::App* import_cmd = packlab::headless::add_import_command(app, import_args);
 
 #ifdef PACKLAB_HAVE_RENDER
     packlab::headless::RenderArgs render_args;
@@ -433,6 +438,8 @@ int main(int argc, char** argv) {
         if (*list) return list_command(plugin_files);
         if (*analyze) return analyze_command(analyze_packing, analyze_metrics, analyze_sets, analyze_box, analyze_out, analyze_force, plugin_files);
         if (*describe) return describe_command(describe_kind, describe_name, plugin_files);
+        if (*export_cmd) return packlab::headless::export_command(export_args, plugin_files);
+        if (*import_cmd) return packlab::headless::import_command(import_args, plugin_files);
         if (*study) {
             g_stop_requested.store(false);
             StopSignals signals;

@@ -11,4 +11,5 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev \
   libgtest-dev libbenchmark-dev libgsl-dev libcgal-dev nlohmann-json3-dev libxxhash-dev \
   libvtk9-dev libosmesa6-dev \
-  libvtk9-qt-dev qtbase5-dev xvfb xauth
+  libvtk9-qt-dev qtbase5-dev xvfb xauth \
+  lammps openmpi-bin

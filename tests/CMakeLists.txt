@@ -130,3 +130,7 @@ packlab_add_test(test_study_cli cli)
 add_dependencies(test_study_cli packlab vem pore_size density_fluctuation voronoi coordination)
 # The study's fits (issue 12): lines, the 1/k law of Fig. 6, Fig. 7's a extremes.
 packlab_add_test(test_study_fits unit)
+# The VEM exported to LAMMPS and run under MPI (issue 16), label scale: `mpirun -np 2 lmp` on a
+# small scene (about a minute), imported back; needs Debian's lammps and openmpi-bin.
+packlab_add_test(test_lammps_export scale)
+add_dependencies(test_lammps_export packlab vem pore_size density_fluctuation voronoi coordination)

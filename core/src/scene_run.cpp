@@ -38,10 +38,15 @@ std::string scene_definition(const std::string& normalised) {
     return nl == std::string::npos ? std::string() : normalised.substr(nl + 1);
 }
 
-// Runs the protocol; returns false when it stopped on request.
+// Another engine's output to import instead of running the protocol (import_scene).
+struct ImportSource {
+    std::string engine, from;
+};
+
+// Runs the protocol, or imports another engine's run of it; returns false when it stopped on request.
 bool run_protocol(const Scene& scene, const Registry& registry, const std::string& scene_path,
                   const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
-                  const SceneRunHooks& hooks, Packing& result) {
+                  const SceneRunHooks& hooks, Packing& result, const ImportSource* import) {
     const std::string& out_dir = folder.dir();
     std::unique_ptr<Protocol> protocol = registry.make_protocol(scene.protocol_name);
     if (!resume) {
@@ -69,7 +74,10 @@ bool run_protocol(const Scene& scene, const Registry& registry, const std::strin
     // The protocol boundary: packlab's own errors pass with their kind (and exit code); anything
     // else is the plugin's fault, and the message says whose.
     try {
-        protocol->run(ctx);
+        if (import)
+            protocol->import_from(import->engine, import->from, ctx);
+        else
+            protocol->run(ctx);
     } catch (const UserError&) {
         throw;
     } catch (const NumericalError&) {
@@ -123,9 +131,11 @@ std::string run_identity(const Scene& scene, const Registry* registry) {
     return text;
 }
 
-SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
-                          const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
-                          const SceneRunHooks& hooks) {
+namespace {
+
+SceneRunOutcome run_stages(const Scene& scene, const Registry& registry, const std::string& scene_path,
+                           const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
+                           const SceneRunHooks& hooks, const ImportSource* import) {
     if (!hooks.log) throw std::logic_error("run_scene: no log stream");
     const std::string& out_dir = folder.dir();
     SceneRunOutcome outcome;
@@ -171,7 +181,7 @@ SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const st
         } else {
             folder.set_state("running", stage);
             try {
-                if (!run_protocol(scene, registry, scene_path, overrides, folder, resume, hooks, outcome.packing))
+                if (!run_protocol(scene, registry, scene_path, overrides, folder, resume, hooks, outcome.packing, import))
                     return stopped("protocol");
             } catch (const UserError&) {
                 // Bad parameters are refused before the protocol writes anything: leave no trace either.
@@ -209,6 +219,23 @@ SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const st
         throw;
     }
     return outcome;
+}
+
+}  // namespace
+
+SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
+                          const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
+                          const SceneRunHooks& hooks) {
+    return run_stages(scene, registry, scene_path, overrides, folder, resume, hooks, nullptr);
+}
+
+SceneRunOutcome import_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
+                             const std::vector<std::string>& overrides, const std::string& engine,
+                             const std::string& from, const RunFolder& folder, const SceneRunHooks& hooks) {
+    if (scene.protocol_name.empty())
+        throw UserError(fmt::format("import: scene {} runs no [protocol]: there is no run of it to import", scene_path));
+    const ImportSource source{engine, from};
+    return run_stages(scene, registry, scene_path, overrides, folder, false, hooks, &source);
 }
 
 SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,

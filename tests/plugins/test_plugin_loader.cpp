@@ -139,8 +139,9 @@ TEST(PluginLoader, RefusesApiMajor) {
 }
 
 TEST(PluginLoader, RefusesANewerApiMinor) {
-    expect_refused(plugin("broken/bad_minor"), "API 0." + std::to_string(PACKLAB_API_MINOR + 1) +
-                                                   " is newer than the host's API 0." +
+    const std::string major = std::to_string(PACKLAB_API_MAJOR) + ".";
+    expect_refused(plugin("broken/bad_minor"), "API " + major + std::to_string(PACKLAB_API_MINOR + 1) +
+                                                   " is newer than the host's API " + major +
                                                    std::to_string(PACKLAB_API_MINOR));
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "packlab/error.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/registry.hpp"
 #include "packlab/scene.hpp"
@@ -46,6 +47,21 @@ public:
     // Run to the end (or to a stop request). Throws UserError for bad parameters (before writing
     // anything) and NumericalError when the computation degenerates.
     virtual void run(ProtocolContext& context) = 0;
+
+    // Another engine runs the protocol (issue 16: LAMMPS under MPI, for sizes beyond one machine).
+    // export_to writes into context.out_dir what `engine` needs to run the protocol as the scene
+    // defines it, e.g. for "lammps" an input deck and a data file. import_from reads that engine's
+    // output from the folder the export wrote and leaves context.out_dir and context.result as
+    // run() leaves them (the packing files, run.json, the history), so that the metrics, the
+    // reports and the GUI take it unchanged. Both throw UserError with the reason when the
+    // protocol, or this scene, cannot be expressed for `engine`; protocols that export nothing
+    // keep these defaults.
+    virtual void export_to(const std::string& engine, ProtocolContext& /*context*/) {
+        throw UserError("this protocol cannot be exported to " + engine);
+    }
+    virtual void import_from(const std::string& engine, const std::string& /*from*/, ProtocolContext& /*context*/) {
+        throw UserError("this protocol cannot import the output of " + engine);
+    }
 };
 
 }  // namespace packlab

@@ -55,6 +55,13 @@ SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const st
                           const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
                           const SceneRunHooks& hooks);
 
+// As run_scene on a fresh folder, but the protocol's stages were run by another engine: `from`
+// is the folder `packlab export ENGINE` wrote and that engine ran; Protocol::import_from reads it
+// into the run folder (packing, run.json, history), then the scene's [[metric]]s run as usual.
+SceneRunOutcome import_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
+                             const std::vector<std::string>& overrides, const std::string& engine,
+                             const std::string& from, const RunFolder& folder, const SceneRunHooks& hooks);
+
 // As above, opening (and locking) `out_dir` in `mode` for the run's duration.
 SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
                           const std::vector<std::string>& overrides, const std::string& out_dir, FolderMode mode,

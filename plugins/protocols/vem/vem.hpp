@@ -15,6 +15,9 @@ double default_target_cn(double volume_fraction);
 class Vem : public Protocol {
 public:
     void run(ProtocolContext& context) override;
+    // LAMMPS: in.vem and start.data; import reads final.data and vem_history.csv (vem_lammps.cpp).
+    void export_to(const std::string& engine, ProtocolContext& context) override;
+    void import_from(const std::string& engine, const std::string& from, ProtocolContext& context) override;
 };
 
 }  // namespace packlab::protocols
