@@ -2,6 +2,8 @@
 // test plugins (tests/plugins/fixtures): the real executable, each test in its own folder.
 #include <gtest/gtest.h>
 
+#include "packlab/plugin_abi.h"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -164,7 +166,7 @@ TEST_F(PluginCli, BadPluginOnTheCommandLineExits2WithOneLine) {
         EXPECT_TRUE(r.out.empty()) << r.out;
     }
     const RunResult r = run({"--plugin", plugin("broken/bad_api"), "list"});
-    EXPECT_TRUE(contains(r.err, "API major 9, host has 0")) << r.err;
+    EXPECT_TRUE(contains(r.err, "API major 9, host has " + std::to_string(PACKLAB_API_MAJOR))) << r.err;
 }
 
 // Built with -D_GLIBCXX_USE_CXX11_ABI=0: the build-tag refusal the docs promise, not the dynamic
