@@ -539,7 +539,7 @@ std::vector<std::string> Engine::effects() const {
                               m_config.fixed_time_step > 0.0 ? "fixed by the scene"
                                                              : fmt::format("automatic, safety {}", m_config.safety)));
     out.push_back(m_kernel == ForceKernel::scalar
-                      ? std::string(m_shear ? "scalar force loop (friction: the vector kernels have no shear springs)"
+                      ? std::string(m_shear ? "scalar force loop (friction: shear springs are computed by the scalar loop only)"
                                             : "scalar force loop")
                       : fmt::format("{} force kernel, {} particles per vector (PACKLAB_KERNEL=scalar forces the "
                                     "scalar loop; the results are bit-identical)",
