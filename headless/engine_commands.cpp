@@ -28,14 +28,6 @@ void require_known_engine(const std::string& engine, const char* command) {
         throw UserError(fmt::format("{}: unknown engine '{}'; known: lammps", command, printable_excerpt(engine)));
 }
 
-std::string read_text(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw UserError(fmt::format("{}: cannot be read", file.string()));
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 }  // namespace
 
 CLI::App* add_export_command(CLI::App& app, ExportArgs& args) {
@@ -92,7 +84,7 @@ int export_command(const ExportArgs& a, const std::vector<std::string>& plugin_f
     // The scene as given and its overrides, so that `packlab import` rebuilds the same scene.
     std::string overrides;
     for (const auto& s : a.sets) overrides += s + "\n";
-    write_file_atomically((dir / resume_scene_file).string(), read_text(a.scene_path));
+    write_file_atomically((dir / resume_scene_file).string(), read_text_file(a.scene_path));
     write_file_atomically((dir / resume_overrides_file).string(), overrides);
     std::cout << fmt::format("run it with:  cd {} && mpirun -np 2 lmp -in in.vem\nthen:         packlab import {} {} "
                              "-o RUN\n", a.out_dir, a.engine, a.out_dir);
@@ -107,7 +99,7 @@ int import_command(const ImportArgs& a, const std::vector<std::string>& plugin_f
         throw UserError(fmt::format("import: {} is not a folder `packlab export` wrote (no {})", a.from,
                                     resume_scene_file));
     std::vector<std::string> sets;
-    std::istringstream lines(fs::exists(from / resume_overrides_file, ec) ? read_text(from / resume_overrides_file) : "");
+    std::istringstream lines(fs::exists(from / resume_overrides_file, ec) ? read_text_file(from / resume_overrides_file) : "");
     for (std::string line; std::getline(lines, line);)
         if (!line.empty()) sets.push_back(line);
     Registry registry;

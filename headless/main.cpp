@@ -103,14 +103,6 @@ private:
 
 // ---- run ------------------------------------------------------------------------------------------
 
-std::string read_whole_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw packlab::UserError(fmt::format("{}: cannot be read", path));
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 // OpenMP threads: 0 (the default: the scene's, else every core), or 1 up to 4 x the cores. More
 // overflows libgomp's thread stacks (a crash, not a speed-up); negative counts mean nothing.
 void check_thread_count(int n, const std::string& where) {
@@ -203,7 +195,7 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
             a.scene_path = scene.string();
             const fs::path overrides = fs::path(a.resume_dir) / resume_overrides_file;
             if (fs::exists(overrides, ec)) {
-                std::istringstream lines(read_whole_file(overrides.string()));
+                std::istringstream lines(packlab::read_text_file(overrides.string()));
                 for (std::string line; std::getline(lines, line);)
                     if (!line.empty()) a.sets.push_back(line);
             }

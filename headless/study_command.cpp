@@ -41,14 +41,6 @@ constexpr const char* study_file = "study.toml";
 constexpr const char* base_scene_file = "base_scene.toml";
 constexpr const char* reference_file = "reference.toml";  // the study's published values, when it names some
 
-std::string read_file(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    if (!in) throw UserError(fmt::format("{}: cannot be read", p.string()));
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 // One run of the study in a child process: `packlab run ...` with its output in its log.
 struct Child {
     pid_t pid = -1;
@@ -80,7 +72,7 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
 }
 
 std::string last_line(const fs::path& log) {
-    std::istringstream in(read_file(log));
+    std::istringstream in(read_text_file(log));
     std::string line, last;
     while (std::getline(in, line))
         if (!line.empty()) last = line;
@@ -167,11 +159,11 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
     }
     const FolderLock lock(dir.string());
     if (!resuming) {
-        write_file_atomically((dir / base_scene_file).string(), read_file(study.scene_path));
-        write_file_atomically((dir / study_file).string(), read_file(a.study_path));
+        write_file_atomically((dir / base_scene_file).string(), read_text_file(study.scene_path));
+        write_file_atomically((dir / study_file).string(), read_text_file(a.study_path));
         study.scene_path = (dir / base_scene_file).string();
         if (!study.reference.path.empty()) {
-            write_file_atomically((dir / reference_file).string(), read_file(study.reference.path));
+            write_file_atomically((dir / reference_file).string(), read_text_file(study.reference.path));
             study.reference.path = (dir / reference_file).string();
         }
     }

@@ -1123,6 +1123,14 @@ void write_packing(const std::string& path, const Packing& packing) {
     write_packing(path, packing, packing_format_from_path(path));
 }
 
+std::string read_text_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw UserError(fmt::format("{}: cannot be read", path));
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
 void write_file_atomically(const std::string& path, const std::string& text) {
     if (path.empty()) throw UserError("cannot write a file with an empty name");
     const fs::path target(path);

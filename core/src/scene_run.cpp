@@ -19,14 +19,6 @@ namespace packlab {
 
 namespace {
 
-std::string read_whole_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw UserError(fmt::format("{}: cannot be read", path));
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 // Thrown from the plain job's progress callback when a stop is requested; never leaves run_scene.
 struct PlainJobStopped {};
 
@@ -57,7 +49,7 @@ bool run_protocol(const Scene& scene, const Registry& registry, const std::strin
                                             "it in the scene file", s));
         std::string overrides_text;
         for (const auto& s : overrides) overrides_text += s + "\n";
-        write_file_atomically((fs::path(out_dir) / resume_scene_file).string(), read_whole_file(scene_path));
+        write_file_atomically((fs::path(out_dir) / resume_scene_file).string(), read_text_file(scene_path));
         write_file_atomically((fs::path(out_dir) / resume_overrides_file).string(), overrides_text);
     }
     ProtocolContext ctx;
@@ -107,7 +99,7 @@ Packing finished_protocol_packing(const Scene& scene, const std::string& out_dir
     if (!fs::is_regular_file(recorded, ec))
         throw UserError(fmt::format("--resume {}: the run's protocol finished but {} is missing, so the run cannot be "
                                     "checked; start a new run", out_dir, recorded.string()));
-    if (scene_definition(read_whole_file(recorded.string())) != scene_definition(scene.normalised))
+    if (scene_definition(read_text_file(recorded.string())) != scene_definition(scene.normalised))
         throw UserError(fmt::format("--resume {}: the run was made with another scene (the scene or --set values "
                                     "differ from {})", out_dir, recorded.string()));
     if (scene.output_formats.empty())

@@ -50,4 +50,7 @@ std::string printable_excerpt(std::string_view text, std::size_t max_bytes = 60)
 // Write `text` to `path` atomically (temporary file + rename). Throws UserError on failure.
 void write_file_atomically(const std::string& path, const std::string& text);
 
+// The whole file as bytes. UserError "PATH: cannot be read" when it cannot be opened.
+std::string read_text_file(const std::string& path);
+
 }  // namespace packlab

@@ -145,14 +145,6 @@ std::string deck(const VemSetup& s, const Scene& scene, const std::vector<std::s
     return d.str();
 }
 
-std::string read_text(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw UserError(fmt::format("{}: cannot be read", file.string()));
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 struct DeckRow {
     std::string stage;
     std::int64_t index = 0;
@@ -163,7 +155,7 @@ struct DeckRow {
 
 // vem_history.csv as the deck wrote it; UserError naming the file and line when it is not.
 std::vector<DeckRow> read_deck_history(const fs::path& file) {
-    std::istringstream in(read_text(file));
+    std::istringstream in(read_text_file(file));
     std::string line;
     std::vector<DeckRow> rows;
     int n = 0;
@@ -203,7 +195,7 @@ std::vector<DeckRow> read_deck_history(const fs::path& file) {
 double lammps_wall_seconds(const fs::path& log) {
     std::error_code ec;
     if (!fs::is_regular_file(log, ec)) return 0;
-    const std::string text = read_text(log);
+    const std::string text = read_text_file(log);
     const auto at = text.rfind("Total wall time: ");
     if (at == std::string::npos) return 0;
     int h = 0, m = 0, s = 0;
