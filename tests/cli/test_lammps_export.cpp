@@ -87,12 +87,13 @@ TEST(LammpsExport, TheDeckRunsUnderMpiAndImportsAsARunFolderLikePacklabsOwn) {
         std::vector<double> ours;
         for (int seed = 1; seed <= 3; ++seed) {
             const fs::path own = root / ("own" + std::to_string(seed));
-            if (!fs::exists(own / "results.json"))
+            if (!fs::exists(own / "results.json")) {
                 ASSERT_EQ(run_packlab("run " + shell_quote(quick) + " -o " + shell_quote(own.string()) + " " + small +
                                           " --set protocol.seed=" + std::to_string(seed) + " --no-report",
                                       root),
                           0)
                     << slurp(root / "stderr.txt");
+            }
             const auto r = json_of(own / "results.json");
             ours.push_back(std::string(name) == "a" ? scalar(r, "pore_size", "a") : scalar(r, "voronoi", "k"));
         }

@@ -14,5 +14,5 @@ set_target_properties(packlab_vem_checkpoint PROPERTIES POSITION_INDEPENDENT_COD
 target_include_directories(packlab_vem_checkpoint PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(packlab_vem_checkpoint PUBLIC packlab::core PRIVATE PkgConfig::XXHASH)
 
-packlab_add_plugin(vem vem.cpp vem_setup.cpp vem_lammps.cpp)
+packlab_add_plugin(vem vem.cpp vem_setup.cpp vem_result.cpp vem_lammps.cpp)
 target_link_libraries(vem PRIVATE packlab_vem_checkpoint)

@@ -351,53 +351,34 @@ void Vem::run(ProtocolContext& ctx) {
     if (v.cn_tolerance > 0 && reached && last.mean_cn - v.target_cn > v.cn_tolerance)
         warnings.push_back(fmt::format("refinement ended at CN {:.4g}, outside target {:.4g} +- {} after {} bisections",
                                        last.mean_cn, v.target_cn, v.cn_tolerance, v.refine_bisections));
+    if (engine->diagnostics().non_finite > 0) throw NumericalError("VEM: the final structure has non-finite values");
     const State& all = engine->state();
     State structure;
     for (std::size_t i = 0; i < all.size(); ++i)
         if (all.species[i] == structural)
             structure.add(all.id[i], structural, all.x[i], all.y[i], all.z[i], all.radius[i], all.mass[i]);
-    const CoordinationResult final_cn = coordination(structure, engine->box(), structural, v.contact_tolerance * 2.0, 2.0);
-    if (final_cn.mean_overlap > 0.02)
-        warnings.push_back(fmt::format("mean structural overlap {:.3g} of d_S exceeds 2 %: beyond the method's limit "
-                                       "(METHOD.md s.3.5); fewer voids or a lower target give a valid structure",
-                                       final_cn.mean_overlap));
-    if (final_cn.max_overlap > 0.05)
-        warnings.push_back(fmt::format("maximum structural overlap {:.3g} of d_S exceeds 5 %: beyond the method's limit",
-                                       final_cn.max_overlap));
-    if (!std::isfinite(final_cn.mean_cn) || engine->diagnostics().non_finite > 0)
-        throw NumericalError("VEM: the final structure has non-finite values");
-
-    const Packing packing =
-        packing_from_state(structure, engine->box().edge(), u.length(), {"structural"}, {v.density_s});
-    const std::vector<std::string> written = write_output_packings(scene, ctx.out_dir, packing);
-    ctx.result = packing;
-    const double strain = 0.5 * final_cn.strain_energy_factor * u.energy();
     const double total_wall = wall();
-
+    VemRecord record;
+    record.reached = reached;
+    record.cycles = cycle;
+    record.void_radius_rS = void_radius(all, 0.0);
+    record.contact_tolerance = v.contact_tolerance * 2.0;
     std::string plugins = "[";
     if (ctx.registry)
         for (const auto& p : ctx.registry->plugins())
             plugins += fmt::format("{}{{\"id\": {}, \"version\": {}, \"file\": {}}}", plugins.size() > 1 ? ", " : "",
                                    json_string(p.id), json_string(p.version), json_string(p.file));
     plugins += "]";
-    std::string warn_json = "[";
-    for (const auto& w : warnings) warn_json += (warn_json.size() > 1 ? ", " : "") + json_string(w);
-    warn_json += "]";
-    const std::string json = fmt::format(
-        "{{\n  \"packlab_version\": {},\n  \"force_kernel\": {},\n  \"protocol\": \"vem\",\n  \"plugins\": {},\n  \"seed\": {},\n"
-        "  \"scene_file\": {},\n  \"scene\": {},\n"
-        "  \"result\": {{\"n_structural\": {}, \"cn\": {}, \"target_cn\": {}, \"target_reached\": {}, \"cycles\": {}, "
-        "\"void_radius_rS\": {}, \"mean_overlap\": {}, \"max_overlap\": {}, \"strain_energy_J\": {}, "
-        "\"box_edge_m\": {}}},\n"
-        "  \"timings\": {{\"wall_s\": {}, \"steps\": {}, \"particle_steps_per_s\": {}}},\n  \"warnings\": {}\n}}\n",
-        json_string(version()), json_string(force_kernel_name(engine->force_kernel())), plugins, v.seed, json_string(scene.path), json_string(scene.normalised),
-        structure.size(), json_number(final_cn.mean_cn), json_number(v.target_cn), reached ? "true" : "false", cycle,
-        json_number(void_radius(all, 0.0)),
-        json_number(final_cn.mean_overlap), json_number(final_cn.max_overlap), json_number(strain),
-        json_number(packing.box_edge), json_number(total_wall), engine->steps_done(),
-        json_number(static_cast<double>(engine->steps_done()) * n_particles / std::max(total_wall, 1e-9)), warn_json);
-    write_file_atomically((fs::path(ctx.out_dir) / "run.json").string(), json);
-    write_file_atomically((fs::path(ctx.out_dir) / "scene.normalised.toml").string(), scene.normalised);
+    record.provenance = fmt::format("\"force_kernel\": {},\n  \"plugins\": {},\n  ",
+                                    json_string(force_kernel_name(engine->force_kernel())), plugins);
+    record.timings = fmt::format(
+        "{{\"wall_s\": {}, \"steps\": {}, \"particle_steps_per_s\": {}}}", json_number(total_wall),
+        engine->steps_done(),
+        json_number(static_cast<double>(engine->steps_done()) * n_particles / std::max(total_wall, 1e-9)));
+    const VemResult result = result_stage(ctx, setup, structure, record, warnings);
+    const CoordinationResult& final_cn = result.cn;
+    const std::vector<std::string>& written = result.written;
+    const double strain = 0.5 * final_cn.strain_energy_factor * u.energy();
     fs::remove(checkpoint_path, ec);  // finished: nothing left to resume
 
     log << fmt::format("VEM done: {} cycles, CN {:.4g} (target {:.4g}), mean overlap {:.4g} and max {:.4g} of d_S, "

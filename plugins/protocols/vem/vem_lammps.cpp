@@ -235,9 +235,17 @@ void Vem::export_to(const std::string& engine, ProtocolContext& ctx) {
                        start_file, ctx.out_dir, setup.v.n_structural, setup.v.n_void, setup.config.box_edge);
 }
 
+namespace {
+// The CN of the deck's last measured stage (NaN when it measured none).
+double last_measured_cn(const std::vector<DeckRow>& rows) {
+    for (auto r = rows.rbegin(); r != rows.rend(); ++r)
+        if (r->has_measures) return r->cn;
+    return std::nan("");
+}
+}  // namespace
+
 void Vem::import_from(const std::string& engine, const std::string& from, ProtocolContext& ctx) {
     require_lammps_engine(engine);
-    const Scene& scene = *ctx.scene;
     VemSetup setup = box_stage(ctx);
     const VemParams& v = setup.v;
     const UnitSystem& u = setup.u;
@@ -257,33 +265,25 @@ void Vem::import_from(const std::string& engine, const std::string& from, Protoc
     if (static_cast<std::int64_t>(structure.size()) != v.n_structural)
         throw UserError(fmt::format("{}: {} structural particles, the scene has {}", (dir / final_file).string(),
                                     structure.size(), v.n_structural));
-    const PeriodicBox box(setup.config.box_edge);
-    const CoordinationResult cn = coordination(structure, box, structural, 0.0, 2.0);
     const bool reached = rows.back().index == 1;
-    std::int64_t cycles = 0;
-    double void_r = v.initial_void_radius;
+    VemRecord record;
+    record.reached = reached;
+    record.void_radius_rS = v.initial_void_radius;
     for (const auto& r : rows)
         if (r.stage == "cycle") {
-            cycles = r.index;
-            void_r = r.void_radius;
+            record.cycles = r.index;
+            record.void_radius_rS = r.void_radius;
         }
     std::vector<std::string> warnings = setup.warnings;
     warnings.push_back("made by LAMMPS from packlab's exported deck: no refinement of the last cycle");
     if (!reached)
-        warnings.push_back(fmt::format("the target CN {:.4g} was not reached within max_cycles = {} (CN {:.4g})",
-                                       v.target_cn, v.max_cycles, cn.mean_cn));
-    if (cn.mean_overlap > 0.02)
-        warnings.push_back(fmt::format("mean structural overlap {:.3g} of d_S exceeds 2 %: beyond the method's limit "
-                                       "(METHOD.md s.3.5)", cn.mean_overlap));
-    if (cn.max_overlap > 0.05)
-        warnings.push_back(fmt::format("maximum structural overlap {:.3g} of d_S exceeds 5 %: beyond the method's limit",
-                                       cn.max_overlap));
-
-    std::error_code ec;
-    fs::create_directories(ctx.out_dir, ec);
-    const Packing packing = packing_from_state(structure, setup.config.box_edge, u.length(), {"structural"}, {v.density_s});
-    const std::vector<std::string> written = write_output_packings(scene, ctx.out_dir, packing);
-    ctx.result = packing;
+        warnings.push_back(fmt::format("the target CN {:.4g} was not reached within max_cycles = {} (LAMMPS's last CN "
+                                       "{:.4g})", v.target_cn, v.max_cycles, last_measured_cn(rows)));
+    record.provenance = fmt::format("\"engine\": \"lammps\",\n  \"imported_from\": {},\n  ",
+                                    json_string(fs::absolute(dir).lexically_normal().string()));
+    record.timings = fmt::format("{{\"wall_s\": {}, \"steps\": {}}}",
+                                 json_number(lammps_wall_seconds(dir / "log.lammps")), rows.back().steps);
+    const VemResult result = result_stage(ctx, setup, structure, record, warnings);
     // The deck's history in packlab's history.csv columns (those LAMMPS measured).
     std::string history = "stage,index,void_radius_rS,void_radius_m,cn,kinetic_energy_J,steps,time_step_s\n";
     for (const auto& r : rows)
@@ -292,24 +292,9 @@ void Vem::import_from(const std::string& engine, const std::string& from, Protoc
                                    r.void_radius * u.length(), r.cn, r.kinetic_energy * u.energy(), r.steps,
                                    r.time_step * u.time());
     write_file_atomically((fs::path(ctx.out_dir) / "history.csv").string(), history);
-    const double wall = lammps_wall_seconds(dir / "log.lammps");
-    std::string warn_json = "[";
-    for (const auto& w : warnings) warn_json += (warn_json.size() > 1 ? ", " : "") + json_string(w);
-    warn_json += "]";
-    const std::int64_t steps = rows.back().steps;
-    const std::string json = fmt::format(
-        "{{\n  \"packlab_version\": {},\n  \"protocol\": \"vem\",\n  \"engine\": \"lammps\",\n  \"imported_from\": {},\n"
-        "  \"seed\": {},\n  \"scene_file\": {},\n  \"scene\": {},\n"
-        "  \"result\": {{\"n_structural\": {}, \"cn\": {}, \"target_cn\": {}, \"target_reached\": {}, \"cycles\": {}, "
-        "\"void_radius_rS\": {}, \"mean_overlap\": {}, \"max_overlap\": {}, \"strain_energy_J\": {}, \"box_edge_m\": {}}},\n"
-        "  \"timings\": {{\"wall_s\": {}, \"steps\": {}}},\n  \"warnings\": {}\n}}\n",
-        json_string(version()), json_string(fs::absolute(dir).lexically_normal().string()), v.seed,
-        json_string(scene.path), json_string(scene.normalised), structure.size(), json_number(cn.mean_cn),
-        json_number(v.target_cn), reached ? "true" : "false", cycles, json_number(void_r), json_number(cn.mean_overlap),
-        json_number(cn.max_overlap), json_number(0.5 * cn.strain_energy_factor * u.energy()),
-        json_number(packing.box_edge), json_number(wall), steps, warn_json);
-    write_file_atomically((fs::path(ctx.out_dir) / "run.json").string(), json);
-    write_file_atomically((fs::path(ctx.out_dir) / "scene.normalised.toml").string(), scene.normalised);
+    const CoordinationResult& cn = result.cn;
+    const std::int64_t cycles = record.cycles;
+    const std::vector<std::string>& written = result.written;
     std::ostream& log = *ctx.log;
     log << fmt::format("imported the LAMMPS run in {}: {} cycles, CN {:.4g} (target {:.4g}), mean overlap {:.4g} and "
                        "max {:.4g} of d_S\n", from, cycles, cn.mean_cn, v.target_cn, cn.mean_overlap, cn.max_overlap);

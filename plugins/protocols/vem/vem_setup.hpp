@@ -1,12 +1,15 @@
 // The VEM's parameters, its box stage (limits, reduced units, engine configuration) and its
-// placement stage, shared by the run (vem.cpp) and the LAMMPS export (vem_lammps.cpp).
+// placement stage, shared by the run (vem.cpp) and the LAMMPS export (vem_lammps.cpp), and its
+// result stage (vem_result.cpp), shared by the run and the LAMMPS import.
 #pragma once
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "packlab/coordination.hpp"
 #include "packlab/engine.hpp"
+#include "packlab/packing.hpp"
 #include "packlab/protocol.hpp"
 #include "packlab/state.hpp"
 #include "packlab/units.hpp"
@@ -44,5 +47,33 @@ VemSetup box_stage(const ProtocolContext& context);
 // sequential addition without overlaps, from the protocol's seed. Returns false when `stop`
 // asked to stop first. UserError when the particles do not fit.
 bool placement_stage(const VemSetup& setup, const Scene& scene, State& state, const std::function<bool()>& stop);
+
+}  // namespace packlab::protocols
+
+namespace packlab::protocols {
+
+// How a finished structure was made, for run.json: the engine's own fields and its timings.
+struct VemRecord {
+    bool reached = false;       // the target CN was reached
+    std::int64_t cycles = 0;
+    double void_radius_rS = 0.0;
+    double contact_tolerance = 0.0;  // of the final contact count, in r_S (twice the scene's, a surface gap)
+    std::string provenance;     // run.json fields naming the engine, each "\"key\": value,\n  "
+    std::string timings;        // run.json's "timings" object
+};
+
+struct VemResult {
+    Packing packing;
+    CoordinationResult cn;
+    std::vector<std::string> written;   // the packing files
+};
+
+// The result (METHOD.md s.3.5): the voids are gone and the structural particles are the
+// microstructure. Measures its contacts and overlaps (warnings beyond the method's limits are
+// appended to `warnings`; NumericalError on non-finite values), writes the scene's packing
+// files, run.json and scene.normalised.toml, and puts the packing in the context. Shared by the
+// run and the import of another engine's run, so that both folders say the same things.
+VemResult result_stage(ProtocolContext& context, const VemSetup& setup, const State& structure,
+                       const VemRecord& record, std::vector<std::string>& warnings);
 
 }  // namespace packlab::protocols
