@@ -58,8 +58,6 @@ int export_command(const ExportArgs& a, const std::vector<std::string>& plugin_f
     Registry registry;
     discover_plugins(plugin_files, registry);
     const Scene scene = load_scene(a.scene_path, a.sets, &registry);
-    if (scene.protocol_name.empty())
-        throw UserError(fmt::format("export: scene {} runs no [protocol]: there is nothing to export", a.scene_path));
     std::error_code ec;
     const fs::path dir(a.out_dir);
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
@@ -69,18 +67,7 @@ int export_command(const ExportArgs& a, const std::vector<std::string>& plugin_f
             if (fs::exists(dir / f, ec))
                 throw UserError(fmt::format("export: {} holds an exported deck already ({}); write to another folder "
                                             "or give --force", a.out_dir, f));
-    std::unique_ptr<Protocol> protocol = registry.make_protocol(scene.protocol_name);
-    ProtocolContext ctx;
-    ctx.scene = &scene;
-    ctx.params = &scene.protocol;
-    ctx.registry = &registry;
-    ctx.out_dir = a.out_dir;
-    ctx.log = &std::cout;
-    try {
-        protocol->export_to(a.engine, ctx);
-    } catch (const UserError& e) {
-        throw UserError(fmt::format("export {}: protocol {}: {}", a.engine, scene.protocol_name, e.what()));
-    }
+    export_scene(scene, registry, a.scene_path, a.engine, a.out_dir, std::cout);
     // The scene as given and its overrides, so that `packlab import` rebuilds the same scene.
     std::string overrides;
     for (const auto& s : a.sets) overrides += s + "\n";

@@ -7,12 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <ostream>
-#include <sstream>
 
 #include "packlab/error.hpp"
+#include "packlab/packing.hpp"
 #include "packlab/render/chart.hpp"
 #include "packlab/render/slice_view.hpp"
 #include "packlab/version.hpp"
@@ -78,13 +77,6 @@ struct Figure {
     std::string file, caption, error;  // error: why it could not be drawn ("" = drawn)
 };
 
-std::string read_text(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 // Provenance rows from OUT/run.json (protocol runs), as <tr>s.
 std::string provenance_rows(const fs::path& run_json, std::uint64_t fallback_seed,
                             const std::vector<std::string>& fallback_plugins) {
@@ -99,7 +91,7 @@ std::string provenance_rows(const fs::path& run_json, std::uint64_t fallback_see
     }
     nlohmann::json j;
     try {
-        j = nlohmann::json::parse(read_text(run_json));
+        j = nlohmann::json::parse(read_text_file(run_json.string()));
     } catch (const std::exception& e) {
         throw UserError(fmt::format("{}: cannot be read for the report: {}", run_json.string(), e.what()));
     }
@@ -138,7 +130,7 @@ std::map<std::string, std::string> metric_provenance(const fs::path& results_jso
     if (!fs::is_regular_file(results_json, ec)) return out;
     nlohmann::json j;
     try {
-        j = nlohmann::json::parse(read_text(results_json));
+        j = nlohmann::json::parse(read_text_file(results_json.string()));
     } catch (const std::exception& e) {
         throw UserError(fmt::format("{}: cannot be read for the report: {}", results_json.string(), e.what()));
     }

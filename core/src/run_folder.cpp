@@ -9,10 +9,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 #include <toml++/toml.h>
 
 #include "packlab/error.hpp"
@@ -33,11 +31,14 @@ const std::set<std::string>& fixed_names() {
     return names;
 }
 
+// The file's bytes, or "" when it is missing or unreadable: what the folder's state readers need
+// (a missing run.json or results.json is a state, not an error).
 std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
+    try {
+        return read_text_file(p.string());
+    } catch (const UserError&) {
+        return {};
+    }
 }
 
 // The base name of the packing files, from the recorded scene's [output] (default "packing").

@@ -35,6 +35,42 @@ struct ImportSource {
     std::string engine, from;
 };
 
+// The context a protocol runs in, for the scene's [protocol] and the folder it writes to.
+ProtocolContext protocol_context(const Scene& scene, const Registry& registry, const std::string& out_dir,
+                                 std::ostream* log) {
+    ProtocolContext ctx;
+    ctx.scene = &scene;
+    ctx.params = &scene.protocol;
+    ctx.registry = &registry;
+    ctx.out_dir = out_dir;
+    ctx.log = log;
+    return ctx;
+}
+
+// The protocol boundary: packlab's own errors pass with their kind (and exit code); anything
+// else is the plugin's fault, and the message says whose.
+template <class Call>
+void at_protocol_boundary(const Scene& scene, const Registry& registry, Call&& call) {
+    try {
+        call();
+    } catch (const UserError&) {
+        throw;
+    } catch (const NumericalError&) {
+        throw;
+    } catch (const IoError&) {
+        throw;
+    } catch (const PluginError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw PluginError(fmt::format("{}: failed: {}",
+                                      component_origin(registry.require(ComponentKind::protocol, scene.protocol_name)),
+                                      e.what()));
+    } catch (...) {
+        throw PluginError(fmt::format("{}: threw something that is not a std::exception",
+                                      component_origin(registry.require(ComponentKind::protocol, scene.protocol_name))));
+    }
+}
+
 // Runs the protocol, or imports another engine's run of it; returns false when it stopped on request.
 bool run_protocol(const Scene& scene, const Registry& registry, const std::string& scene_path,
                   const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
@@ -52,40 +88,18 @@ bool run_protocol(const Scene& scene, const Registry& registry, const std::strin
         write_file_atomically((fs::path(out_dir) / resume_scene_file).string(), read_text_file(scene_path));
         write_file_atomically((fs::path(out_dir) / resume_overrides_file).string(), overrides_text);
     }
-    ProtocolContext ctx;
-    ctx.scene = &scene;
-    ctx.params = &scene.protocol;
-    ctx.registry = &registry;
-    ctx.out_dir = out_dir;
+    ProtocolContext ctx = protocol_context(scene, registry, out_dir, hooks.log);
     ctx.resume_dir = resume ? out_dir : std::string();
-    ctx.log = hooks.log;
     ctx.terminal = hooks.terminal;
     ctx.stop_requested = hooks.stop_requested;
     ctx.on_stage = hooks.on_stage;
     ctx.on_snapshot = hooks.on_snapshot;
-    // The protocol boundary: packlab's own errors pass with their kind (and exit code); anything
-    // else is the plugin's fault, and the message says whose.
-    try {
+    at_protocol_boundary(scene, registry, [&] {
         if (import)
             protocol->import_from(import->engine, import->from, ctx);
         else
             protocol->run(ctx);
-    } catch (const UserError&) {
-        throw;
-    } catch (const NumericalError&) {
-        throw;
-    } catch (const IoError&) {
-        throw;
-    } catch (const PluginError&) {
-        throw;
-    } catch (const std::exception& e) {
-        throw PluginError(fmt::format("{}: failed: {}",
-                                      component_origin(registry.require(ComponentKind::protocol, scene.protocol_name)),
-                                      e.what()));
-    } catch (...) {
-        throw PluginError(fmt::format("{}: threw something that is not a std::exception",
-                                      component_origin(registry.require(ComponentKind::protocol, scene.protocol_name))));
-    }
+    });
     if (ctx.interrupted) return false;
     result = std::move(ctx.result);
     return true;
@@ -228,6 +242,19 @@ SceneRunOutcome import_scene(const Scene& scene, const Registry& registry, const
         throw UserError(fmt::format("import: scene {} runs no [protocol]: there is no run of it to import", scene_path));
     const ImportSource source{engine, from};
     return run_stages(scene, registry, scene_path, overrides, folder, false, hooks, &source);
+}
+
+void export_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
+                  const std::string& engine, const std::string& out_dir, std::ostream& log) {
+    if (scene.protocol_name.empty())
+        throw UserError(fmt::format("export: scene {} runs no [protocol]: there is nothing to export", scene_path));
+    std::unique_ptr<Protocol> protocol = registry.make_protocol(scene.protocol_name);
+    ProtocolContext ctx = protocol_context(scene, registry, out_dir, &log);
+    try {
+        at_protocol_boundary(scene, registry, [&] { protocol->export_to(engine, ctx); });
+    } catch (const UserError& e) {
+        throw UserError(fmt::format("export {}: protocol {}: {}", engine, scene.protocol_name, e.what()));
+    }
 }
 
 SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,

@@ -101,18 +101,24 @@ std::map<double, std::vector<StudyPoint>> study_curves(const Study& study, const
 }
 
 std::string study_table_csv(const Study& study, const std::vector<PointSummary>& points, const StudyTableSpec& table) {
-    std::vector<const PointSummary*> shown;
+    // The points the table shows, each with its row value (parsed once), in row order.
+    struct Row {
+        double value;
+        const PointSummary* summary;
+    };
+    std::vector<Row> rows;
     for (const auto& s : points) {
         if (s.runs.empty()) continue;
         const SweepPoint& p = study.points[s.point];
         const bool passes = std::all_of(table.where.begin(), table.where.end(), [&](const auto& w) {
             return std::find(p.values.begin(), p.values.end(), w) != p.values.end();
         });
-        if (passes && swept_value(p, table.rows)) shown.push_back(&s);
+        const std::optional<double> value = swept_value(p, table.rows);
+        if (passes && value) rows.push_back({*value, &s});
     }
-    std::stable_sort(shown.begin(), shown.end(), [&](const PointSummary* x, const PointSummary* y) {
-        return *swept_value(study.points[x->point], table.rows) < *swept_value(study.points[y->point], table.rows);
-    });
+    std::stable_sort(rows.begin(), rows.end(), [](const Row& x, const Row& y) { return x.value < y.value; });
+    std::vector<const PointSummary*> shown;
+    for (const auto& r : rows) shown.push_back(r.summary);
     // A column gets the published value beside ours when the reference has one for any row.
     std::vector<bool> referenced;
     for (const auto& c : table.columns)
@@ -126,9 +132,9 @@ std::string study_table_csv(const Study& study, const std::vector<PointSummary>&
         if (referenced[i]) csv += "," + c + "_paper," + c + "_vs_paper";
     }
     csv += "\n";
-    for (const PointSummary* s : shown) {
+    for (const auto& [row_value, s] : rows) {
         const SweepPoint& p = study.points[s->point];
-        csv += fmt::format("{},{}", *swept_value(p, table.rows), s->runs.size());
+        csv += fmt::format("{},{}", row_value, s->runs.size());
         for (std::size_t i = 0; i < table.columns.size(); ++i) {
             const auto v = s->values.find(table.columns[i]);
             csv += v == s->values.end() ? std::string(",,") : fmt::format(",{},{}", v->second.mean, v->second.sd);

@@ -120,6 +120,12 @@ TEST(LammpsExport, ASceneTheDeckCannotExpressIsRefused) {
     EXPECT_FALSE(fs::exists(root / "d" / "in.vem"));
     EXPECT_EQ(run_packlab("export gromacs " + shell_quote(quick) + " -o " + shell_quote((root / "d").string()), root), 2);
     EXPECT_NE(slurp(root / "stderr.txt").find("unknown engine 'gromacs'; known: lammps"), std::string::npos);
+    // A scene without a [protocol] has nothing to export (checked in export_scene, scene_run.cpp).
+    const std::string relax = std::string(PACKLAB_SOURCE_DIR) + "/scenes/relax.toml";
+    EXPECT_EQ(run_packlab("export lammps " + shell_quote(relax) + " -o " + shell_quote((root / "p").string()), root), 2);
+    EXPECT_NE(slurp(root / "stderr.txt").find("runs no [protocol]: there is nothing to export"), std::string::npos)
+        << slurp(root / "stderr.txt");
+    EXPECT_FALSE(fs::exists(root / "p" / "scene.toml"));
     // An import of a folder LAMMPS has not finished in names what is missing.
     ASSERT_EQ(run_packlab("export lammps " + shell_quote(quick) + " -o " + shell_quote((root / "e").string()) + " " + small,
                           root),

@@ -62,6 +62,12 @@ SceneRunOutcome import_scene(const Scene& scene, const Registry& registry, const
                              const std::vector<std::string>& overrides, const std::string& engine,
                              const std::string& from, const RunFolder& folder, const SceneRunHooks& hooks);
 
+// Writes the scene's protocol as input for another engine (Protocol::export_to) into `out_dir`,
+// through the same plugin boundary as a run (a plugin's own exception names the plugin).
+// UserError when the scene has no [protocol] or the protocol cannot express it for `engine`.
+void export_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
+                  const std::string& engine, const std::string& out_dir, std::ostream& log);
+
 // As above, opening (and locking) `out_dir` in `mode` for the run's duration.
 SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
                           const std::vector<std::string>& overrides, const std::string& out_dir, FolderMode mode,
