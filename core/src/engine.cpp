@@ -122,6 +122,15 @@ void Engine::radii_changed() {
     if (needs_rebuild()) rebuild();
 }
 
+void Engine::set_species_density(int species, double density) {
+    if (species < 0 || species >= m_ns) throw std::invalid_argument(fmt::format("no species {}", species));
+    if (!(density > 0.0) || !std::isfinite(density))
+        throw std::invalid_argument(fmt::format("species '{}': density {} is not positive",
+                                                m_config.species[species].name, density));
+    m_config.species[species].density = density;
+    radii_changed();
+}
+
 void Engine::compute_time_step() {
     if (m_config.fixed_time_step > 0.0) {
         m_dt = m_config.fixed_time_step;

@@ -69,6 +69,9 @@ public:
     // Call after changing radii (and so masses) or species parameters: recomputes masses from
     // the species density, the automatic time step, and forces a neighbour-list check.
     void radii_changed();
+    // Change one species' density (mass scaling, e.g. for a quasi-static stage), then as
+    // radii_changed(): masses and the automatic time step follow. Velocities are kept.
+    void set_species_density(int species, double density);
 
     Diagnostics diagnostics() const;
     double time_step() const { return m_dt; }

@@ -62,6 +62,19 @@ double void_radius(const State& s, double none) {
     return none;
 }
 
+// The voids' density during one blow-up step with blowup_mass_scaling = "voids": their mass is raised
+// to (k_n,V / k_n,S) times the current structural mass (never lowered). That is the smallest void mass
+// at which no pair with a void has a shorter critical step sqrt(m_eff / K) than the structural pair:
+// with series springs S-S has m_S/2 over k_S/2, V-V m_V/2 over k_V/2, and S-V m_S m_V/(m_S + m_V) over
+// k_S k_V/(k_S + k_V); both void pairs reach the structure's m_S/k_S exactly when m_V/k_V = m_S/k_S.
+// The structure, not the 1e-4-mass voids, then sets the step (about 31x at the last blow-up step).
+double scaled_void_density(const EngineConfig& config, double structural_radius, double void_radius) {
+    const SpeciesParams& s = config.species[structural];
+    const SpeciesParams& v = config.species[void_species];
+    const double wanted_mass = v.normal_stiffness / s.normal_stiffness * sphere_mass(structural_radius, s.density);
+    return std::max(v.density, wanted_mass / sphere_mass(void_radius, 1.0));
+}
+
 const char* history_header =
     "stage,index,void_radius_rS,void_radius_m,cn,mean_overlap,max_overlap,strain_energy_J,kinetic_energy_J,steps,"
     "time_step_s,wall_s\n";
@@ -93,7 +106,15 @@ Schema vem_schema() {
         .add(integer_param("blowup_steps", 10, "blow-up steps m: structural particles start at r_S/(m+1)", 1, 1000))
         .add(string_param("blowup_relax", std::string("steps"), "relaxation after each blow-up step",
                           {"steps", "kinetic_energy", "unbalanced_force"}))
-        .add(integer_param("blowup_relax_steps", 20000, "steps after each blow-up step (the largest number with a criterion)", 0))
+        .add(integer_param("blowup_relax_steps", 20000, "steps after each blow-up step (the largest number with a criterion), "
+                           "counted at the time step of the voids' true mass", 0))
+        .add(string_param("blowup_mass_scaling", std::string("none"),
+                          "during the blow-up only: \"voids\" raises the void mass to (k_n,V / k_n,S) times the current "
+                          "structural mass, so that the structure, not the 1e-4-mass voids, sets the time step, and each "
+                          "blow-up step relaxes for the same simulated time as blowup_relax_steps steps at the true masses, "
+                          "in fewer steps; the voids get their true mass back before the first cycle. \"none\" = the "
+                          "paper's masses throughout",
+                          {"none", "voids"}))
         .add(real_param("blowup_relax_tol", 1e-8, "1", "criterion: kinetic energy per particle / (k_n,S r_S^2), or mean unbalanced / mean contact force", 0.0, {}, true))
         .add(integer_param("steps_per_cycle", 20000, "steps after each void growth", 1))
         .add(integer_param("max_cycles", 500, "bound on the number of expansion cycles", 1))
@@ -233,17 +254,35 @@ void Vem::run(ProtocolContext& ctx) {
     }
 
     // Blow-up: m steps of +r_S/(m+1) on every structural radius, each followed by relaxation.
+    const bool mass_scaling = v.blowup_mass_scaling == "voids";
     const double n_particles = static_cast<double>(engine->state().size());
     for (std::int64_t k = progress.blowups_done + 1; k <= v.blowup_steps; ++k) {
-        set_radius(*engine, structural, static_cast<double>(k + 1) / static_cast<double>(v.blowup_steps + 1));
+        const double structural_radius = static_cast<double>(k + 1) / static_cast<double>(v.blowup_steps + 1);
+        std::int64_t relax_steps = v.blowup_relax_steps;
+        if (mass_scaling) {
+            // The step at the true masses first: it fixes the simulated time this blow-up step relaxes.
+            engine->set_species_density(void_species, config.species[void_species].density);
+            set_radius(*engine, structural, structural_radius);
+            const double true_step = engine->time_step();
+            engine->set_species_density(void_species, scaled_void_density(config, structural_radius,
+                                                                           void_radius(engine->state(), 1.0)));
+            relax_steps = static_cast<std::int64_t>(
+                std::ceil(static_cast<double>(v.blowup_relax_steps) * true_step / engine->time_step()));
+            log << fmt::format("blow-up step {}: void mass scaled x{:.4g}, time step {:.4g} s instead of {:.4g} s: {} "
+                               "steps instead of {}\n", k,
+                               engine->config().species[void_species].density / config.species[void_species].density,
+                               engine->time_step() * u.time(), true_step * u.time(), relax_steps, v.blowup_relax_steps);
+        } else {
+            set_radius(*engine, structural, structural_radius);
+        }
         const auto stopped_in_blowup = [&] {
             return interrupted(fmt::format("during blow-up step {} (discarded; the checkpoint holds step {})", k, k - 1));
         };
         if (v.blowup_relax == "steps") {
-            if (!run_unless_stopped(*engine, v.blowup_relax_steps, stop_now)) return stopped_in_blowup();
+            if (!run_unless_stopped(*engine, relax_steps, stop_now)) return stopped_in_blowup();
         } else {
-            for (std::int64_t done = 0; done < v.blowup_relax_steps; done += v.check_every) {
-                if (!run_unless_stopped(*engine, std::min(v.check_every, v.blowup_relax_steps - done), stop_now))
+            for (std::int64_t done = 0; done < relax_steps; done += v.check_every) {
+                if (!run_unless_stopped(*engine, std::min(v.check_every, relax_steps - done), stop_now))
                     return stopped_in_blowup();
                 const Diagnostics d = engine->diagnostics();
                 const bool calm = v.blowup_relax == "kinetic_energy"
@@ -261,6 +300,8 @@ void Vem::run(ProtocolContext& ctx) {
         if (stop_now()) return interrupted(fmt::format("after blow-up step {}", k));
     }
     if (ctx.terminal) std::cerr << "\n";
+    // Mass scaling is for the blow-up only: the cycles run at the voids' true mass.
+    if (mass_scaling) engine->set_species_density(void_species, config.species[void_species].density);
 
     // Void expansion: cycle c adds r_V0 to the voids placed at r_V0, so r_V = (c + 1) r_V0; then
     // steps_per_cycle steps, until the structural CN reaches the target (s.3.3-4). Radii are set

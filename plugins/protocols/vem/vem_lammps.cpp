@@ -58,14 +58,15 @@ void refuse_inexpressible(const VemSetup& s, const Scene& scene) {
 double series(double a, double b) { return a * b / (a + b); }
 
 // The deck's time step for radii r_S and r_V, as the engine computes it (Engine::compute_time_step):
-// the safety fraction of the smallest sqrt(m_eff / K) over the pair types, or the fixed step.
-std::string time_step_expression(const VemSetup& s) {
+// the safety fraction of the smallest sqrt(m_eff / K) over the pair types, or the fixed step. The
+// void density is a number, or a deck variable (the blow-up's mass scaling, `v_rhov`).
+std::string time_step_expression(const VemSetup& s, const std::string& void_density) {
     const EngineConfig& c = s.config;
     if (c.fixed_time_step > 0) return fmt::format("{}", c.fixed_time_step);
     const double ks = c.species[0].normal_stiffness, kv = c.species[1].normal_stiffness;
     // m = rho 4/3 pi r^3 per species, with the radii as the variables rs and rv.
     const std::string ms = fmt::format("({}*v_rs^3)", c.species[0].density * 4.0 / 3.0 * pi);
-    const std::string mv = fmt::format("({}*v_rv^3)", c.species[1].density * 4.0 / 3.0 * pi);
+    const std::string mv = fmt::format("({}*{}*v_rv^3)", void_density, 4.0 / 3.0 * pi);
     // LAMMPS formulas have no two-argument min: min(a, b) = a (a < b) + b (a >= b), logicals being 1 or 0.
     const auto min = [](const std::string& a, const std::string& b) {
         return fmt::format("({0}*({0}<{1})+{1}*({0}>={1}))", a, b);
@@ -114,7 +115,8 @@ std::string deck(const VemSetup& s, const Scene& scene, const std::vector<std::s
     d << count_contacts(fmt::format("{}", 2.0 / static_cast<double>(v.blowup_steps + 1)));
     d << "compute ke all ke\nthermo_style custom step dt c_cn c_ke\nthermo_modify norm no\n";
     d << fmt::format("variable rs equal {}\nvariable rv equal {}\nvariable dt equal {}\n",
-                     1.0 / static_cast<double>(v.blowup_steps + 1), v.initial_void_radius, time_step_expression(s));
+                     1.0 / static_cast<double>(v.blowup_steps + 1), v.initial_void_radius,
+                     time_step_expression(s, fmt::format("{}", rho_v)));
     d << fmt::format("print \"stage,index,void_radius_rS,cn,kinetic_energy,steps,time_step\" file {} screen no\n",
                      deck_history_file);
     // Blow-up: m steps of +r_S/(m+1) on every structural radius, each relaxed (s.3.2).
@@ -124,8 +126,20 @@ std::string deck(const VemSetup& s, const Scene& scene, const std::vector<std::s
     d << fmt::format("variable ds equal 2*v_rs\nset group structural diameter ${{ds}}\n"
                      "set group structural density {}\n", rho_s);
     d << "uncompute cn\nuncompute coord\n" << count_contacts("${ds}");
-    d << fmt::format("timestep ${{dt}}\nthermo {}\nrun {}\n", std::max<std::int64_t>(v.blowup_relax_steps, 1),
-                     v.blowup_relax_steps);
+    if (v.blowup_mass_scaling == "voids") {
+        // The voids' mass raised to (k_n,V / k_n,S) times the structural mass (never lowered), so the
+        // structure sets the step; the simulated time of blowup_relax_steps steps at the true masses,
+        // in ceil(steps x true dt / dt) steps (vem.cpp, scaled_void_density). Max(a, b) as min above.
+        d << fmt::format("variable rhow equal {}*{}*v_rs^3/v_rv^3\n", kv / ks, rho_s);
+        d << fmt::format("variable rhov equal {0}*({0}>=v_rhow)+v_rhow*({0}<v_rhow)\n", rho_v);
+        d << "set group void density ${rhov}\n";
+        d << fmt::format("variable dtb equal {}\n", time_step_expression(s, "v_rhov"));
+        d << fmt::format("variable nb equal ceil({}*v_dt/v_dtb)\n", v.blowup_relax_steps);
+        d << fmt::format("timestep ${{dtb}}\nthermo {}\nrun ${{nb}}\n", std::max<std::int64_t>(v.blowup_relax_steps, 1));
+    } else {
+        d << fmt::format("timestep ${{dt}}\nthermo {}\nrun {}\n", std::max<std::int64_t>(v.blowup_relax_steps, 1),
+                         v.blowup_relax_steps);
+    }
     d << "print \"blowup,${k},${rv},$(c_cn),$(c_ke),$(step),$(dt)\" append " << deck_history_file << " screen no\n";
     d << "next k\njump SELF blowup\n";
     // Expansion: cycle c sets r_V = (c + 1) r_V0, then steps_per_cycle steps, until the CN target (s.3.3-4).

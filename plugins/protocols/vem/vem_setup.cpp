@@ -40,6 +40,7 @@ VemParams read_params(const ParamSet& p) {
     v.blowup_relax = p.string("blowup_relax");
     v.blowup_relax_steps = p.integer("blowup_relax_steps");
     v.blowup_relax_tol = p.real("blowup_relax_tol");
+    v.blowup_mass_scaling = p.string("blowup_mass_scaling");
     v.steps_per_cycle = p.integer("steps_per_cycle");
     v.max_cycles = p.integer("max_cycles");
     v.target_cn = p.real("target_cn");

@@ -26,6 +26,7 @@ struct VemParams {
     double volume_fraction, radius, density_s, kn_s, ks_s, density_v, kn_v, ks_v, friction;
     double initial_void_radius, target_cn, cn_tolerance, contact_tolerance, blowup_relax_tol;
     std::string blowup_relax;
+    std::string blowup_mass_scaling;  // "none" (the paper) or "voids" (during the blow-up only)
 };
 
 // The [protocol] keys as numbers; target_cn = 0 becomes default_target_cn(volume_fraction).
