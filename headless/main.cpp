@@ -118,6 +118,8 @@ struct RunArgs {
     bool force = false;      // replace a previous run in the output folder
     std::vector<std::string> sets;
     int threads = 0;
+    std::string engine;  // "" = packlab's own; "lammps" = export, mpirun, import (engine_commands.hpp)
+    int ranks = 1;       // MPI ranks with --engine
 };
 
 using packlab::resume_overrides_file;
@@ -172,6 +174,9 @@ int finish_run(const packlab::Scene& scene, const packlab::Registry& registry, c
 int run_command(const RunArgs& args, const std::vector<std::string>& plugin_files) {
     RunArgs a = args;
     const bool resuming = !a.resume_dir.empty();
+    if (resuming && !a.engine.empty())
+        throw packlab::UserError("--resume with --engine: a LAMMPS deck has no checkpoint; run the same command "
+                                 "again (a deck LAMMPS finished is imported, not run again)");
     if (resuming) {
         auto same_folder = [](const std::string& x, const std::string& y) {
             std::error_code e1, e2;
@@ -209,6 +214,14 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
     if (resuming && a.force)
         throw packlab::UserError("--resume and --force exclude each other: --resume continues the run in the folder, "
                                  "--force replaces it");
+    if (!a.engine.empty()) {
+        if (a.threads != 0) throw packlab::UserError("--threads with --engine: give the MPI ranks with --np N");
+        g_stop_requested.store(false);
+        StopSignals signals;
+        return packlab::headless::engine_run_command({a.engine, a.scene_path, a.out_dir, a.sets, a.ranks, a.force},
+                                                     plugin_files, g_stop_requested);
+    }
+    if (a.ranks != 1) throw packlab::UserError("--np is the MPI ranks of --engine lammps; packlab's own engine takes --threads");
     packlab::Registry registry;
     packlab::discover_plugins(plugin_files, registry);
     const packlab::Scene scene = packlab::load_scene(a.scene_path, a.sets, &registry);
@@ -377,6 +390,10 @@ int main(int argc, char** argv) {
                     "continue the protocol run checkpointed in DIR (its scene and overrides are read from DIR)");
     run->add_flag("--force", run_args.force,
                   "replace the run already in the output folder (removes only the files packlab writes)");
+    run->add_option("--engine", run_args.engine,
+                    "run the protocol on another engine: lammps (export to DIR/lammps, mpirun -np N lmp, import; "
+                    "docs/lammps.md)");
+    run->add_option("--np", run_args.ranks, "MPI ranks for --engine (default 1)");
     run->add_flag("--no-report", run_args.no_report,
                   "write the data only: no slice.png, charts or index.html (for sweeps and benchmarks; "
                   "`packlab render` draws them later)");

@@ -26,6 +26,7 @@
 #include "packlab/study.hpp"
 #include "packlab/study_results.hpp"
 #ifdef PACKLAB_HAVE_RENDER
+#include "engine_commands.hpp"
 #include "study_figures.hpp"
 #include "study_report.hpp"
 #endif
@@ -40,6 +41,8 @@ namespace {
 constexpr const char* study_file = "study.toml";
 constexpr const char* base_scene_file = "base_scene.toml";
 constexpr const char* reference_file = "reference.toml";  // the study's published values, when it names some
+constexpr const char* engine_file = "engine.txt";  // "lammps N" when the runs go through another engine
+constexpr const char* decks_file = "decks.txt";    // --decks-only: one deck folder per line, for a job array
 
 // One run of the study in a child process: `packlab run ...` with its output in its log.
 struct Child {
@@ -86,6 +89,8 @@ std::string command_line(const StudyArgs& a) {
     else c += fmt::format(" {} -o {}", a.study_path, a.out_dir);
     if (a.jobs != 0) c += fmt::format(" --jobs {}", a.jobs);
     if (a.threads != 1) c += fmt::format(" --threads {}", a.threads);
+    if (!a.engine.empty()) c += fmt::format(" --engine {} --np {}", a.engine, a.ranks);
+    if (a.decks_only) c += " --decks-only";
     if (a.no_report) c += " --no-report";
     return c;
 }
@@ -108,6 +113,11 @@ CLI::App* add_study_command(CLI::App& app, StudyArgs& args) {
     study->add_option("--threads", args.threads, "OpenMP threads per run (default 1: on 2 cores, 2 runs of 1 thread "
                                                  "beat 1 run of 2)");
     study->add_flag("--no-report", args.no_report, "no report per run (the data only)");
+    study->add_option("--engine", args.engine, "run each point on another engine: lammps (`packlab run --engine lammps "
+                                               "--np N`; docs/lammps.md); a resume keeps the study's engine");
+    study->add_option("--np", args.ranks, "MPI ranks per run with --engine (default 1; --jobs defaults to the cores / N)");
+    study->add_flag("--decks-only", args.decks_only, "with --engine: write every run's deck and DIR/decks.txt for a "
+                                                     "cluster's job array, run nothing; --resume DIR imports them");
     study->add_flag("--list", args.list_only, "validate the study and list its runs; run nothing, write nothing");
     return study;
 }
@@ -127,8 +137,36 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
         throw UserError(fmt::format("study --threads = {}: allowed 1 to {} (4 x the {} cores)", a.threads, 4 * cores, cores));
     if (a.jobs < 0 || a.jobs > 64)
         throw UserError(fmt::format("study --jobs = {}: allowed 1 to 64, or 0 for the cores / --threads", a.jobs));
-    const int jobs = a.jobs > 0 ? a.jobs : std::max(1, cores / a.threads);
     const fs::path dir = resuming ? a.resume_dir : a.out_dir;
+    // The engine: as given, or as the study recorded it (a resume must not switch engines).
+    std::string engine = a.engine;
+    int ranks = a.ranks;
+    {
+        std::error_code e;
+        const fs::path recorded = dir / engine_file;
+        if (resuming && fs::is_regular_file(recorded, e)) {
+            std::istringstream in(read_text_file(recorded.string()));
+            std::string rec_engine;
+            int rec_ranks = 1;
+            in >> rec_engine >> rec_ranks;
+            if (!engine.empty() && engine != rec_engine)
+                throw UserError(fmt::format("study --resume {}: its runs go through --engine {}; a resume cannot switch "
+                                            "to --engine {}", dir.string(), rec_engine, engine));
+            engine = rec_engine;
+            if (a.ranks == 1) ranks = rec_ranks;
+        } else if (resuming && !engine.empty()) {
+            throw UserError(fmt::format("study --resume {}: its runs use packlab's own engine; a resume cannot switch to "
+                                        "--engine {}", dir.string(), engine));
+        }
+    }
+    if (!engine.empty() && engine != "lammps")
+        throw UserError(fmt::format("study --engine {}: unknown engine; known: lammps", engine));
+    if (ranks < 1 || ranks > 4096) throw UserError(fmt::format("study --np = {}: allowed 1 to 4096", ranks));
+    if (engine.empty() && (a.ranks != 1 || a.decks_only))
+        throw UserError("study: --np and --decks-only go with --engine lammps");
+    if (!engine.empty() && a.threads != 1)
+        throw UserError("study: --threads is packlab's engine's; with --engine give the MPI ranks per run with --np");
+    const int jobs = a.jobs > 0 ? a.jobs : std::max(1, cores / (engine.empty() ? a.threads : ranks));
 
     Registry registry;
     discover_plugins(plugin_files, registry);
@@ -167,6 +205,8 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
             study.reference.path = (dir / reference_file).string();
         }
     }
+    if (!resuming && !engine.empty())
+        write_file_atomically((dir / engine_file).string(), fmt::format("{} {}\n", engine, ranks));
     fs::create_directories(dir / "runs", ec);
     fs::create_directories(dir / "logs", ec);
     if (ec) throw IoError(fmt::format("{}: cannot create runs/ and logs/: {}", dir.string(), ec.message()));
@@ -179,15 +219,38 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
         if (inspect_folder((dir / runs[k].folder).string()).state == "finished") ++done;
         else todo.push_back(k);
     }
+    const std::string each = engine.empty()
+                                 ? fmt::format("{} thread{}", a.threads, a.threads == 1 ? "" : "s")
+                                 : fmt::format("{} {} MPI rank{}", engine, ranks, ranks == 1 ? "" : "s");
     std::cout << fmt::format("study {}: {} points x {} seeds = {} runs; {} finished before, {} to run, {} at once "
-                             "with {} thread{} each\n",
+                             "with {} each\n",
                              study.name, study.points.size(), study.seeds.size(), runs.size(), done, todo.size(), jobs,
-                             a.threads, a.threads == 1 ? "" : "s")
+                             each)
               << std::flush;
+
+    if (a.decks_only) {
+        // For a cluster: every unfinished run's deck where `packlab run --engine` looks for it, and
+        // their list for a job array (docs/lammps.md); a later --resume imports the finished ones.
+        std::string list;
+        for (const std::size_t k : todo) {
+            const fs::path deck = fs::absolute(dir / runs[k].folder / deck_folder).lexically_normal();
+            if (!deck_finished(deck.string(), study.scene_path, runs[k].overrides)) {
+                fs::create_directories(deck.parent_path(), ec);
+                write_deck({engine, study.scene_path, deck.string(), runs[k].overrides, true}, plugin_files);
+            }
+            list += deck.string() + "\n";
+        }
+        write_file_atomically((dir / decks_file).string(), list);
+        std::cout << fmt::format("study {}: {} decks listed in {}; run each with `cd DECK && mpirun -np {} lmp -in "
+                                 "in.vem` (a Slurm array: docs/lammps.md), then: packlab study --resume {}\n",
+                                 study.name, todo.size(), (dir / decks_file).string(), ranks, dir.string());
+        return 0;
+    }
 
     std::vector<std::string> common;
     for (const auto& p : plugin_files) common.insert(common.end(), {"--plugin", p});
-    common.insert(common.end(), {"--threads", std::to_string(a.threads)});
+    if (engine.empty()) common.insert(common.end(), {"--threads", std::to_string(a.threads)});
+    else common.insert(common.end(), {"--engine", engine, "--np", std::to_string(ranks), "--force"});
     if (a.no_report) common.push_back("--no-report");
 
     const bool terminal = isatty(STDERR_FILENO) != 0;
@@ -220,7 +283,7 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
             const StudyRun& run = runs[todo[next]];
             const fs::path folder = dir / run.folder;
             std::vector<std::string> args = {"packlab", "run"};
-            if (inspect_folder(folder.string()).holds_run()) {
+            if (engine.empty() && inspect_folder(folder.string()).holds_run()) {
                 args.insert(args.end(), {"--resume", folder.string()});
             } else {
                 args.push_back(study.scene_path);

@@ -18,6 +18,9 @@ struct StudyArgs {
     int threads = 1;      // OpenMP threads per run
     bool no_report = false;
     bool list_only = false;  // print the runs and exit: the study validated, nothing written
+    std::string engine;      // "" = packlab's own; "lammps": each run is `packlab run --engine lammps --np N`
+    int ranks = 1;           // MPI ranks per run with --engine
+    bool decks_only = false; // with --engine: write each run's deck and the list DIR/decks.txt, run nothing
 };
 
 CLI::App* add_study_command(CLI::App& app, StudyArgs& args);

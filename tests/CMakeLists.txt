@@ -134,3 +134,7 @@ packlab_add_test(test_study_fits unit)
 # small scene (about a minute), imported back; needs Debian's lammps and openmpi-bin.
 packlab_add_test(test_lammps_export scale)
 add_dependencies(test_lammps_export packlab vem pore_size density_fluctuation voronoi coordination)
+# A study through LAMMPS (issue 16), label scale: --engine lammps --np 1 and --decks-only + --resume,
+# 4 LAMMPS runs of a few seconds each.
+packlab_add_test(test_study_lammps scale)
+add_dependencies(test_study_lammps packlab vem pore_size density_fluctuation voronoi coordination)
