@@ -560,6 +560,40 @@ class Report:
                f"protocol error; {fsec(cost[best])} s per run here).")
         self.w()
 
+    def section_mass_scaling(self):
+        p = self.plan
+        base = str(p["spc_base"])
+        groups = []
+        for scaling in ("none", "voids"):
+            for br in p["bms_relax_list"].split():
+                runs = self.vem[("spc", base)] if (scaling == "none" and br == base) else self.vem[("bms", f"{scaling}_{br}")]
+                groups.append((f"{scaling} {br}", runs))
+        used = {lab: mean([r["blowup_steps"] for r in runs]) for lab, runs in groups}
+        flags = self.vem_section(
+            "## VEM blow-up time step (`blowup_mass_scaling`, `blowup_relax_steps`)",
+            f"At {base} steps per cycle; setting = `blowup_mass_scaling`, `blowup_relax_steps`. `none`: the paper's "
+            "masses, so the voids (1e-4 of a structural mass at r_V0) set the blow-up's time step. `voids`: during the "
+            "blow-up only, the void mass is raised to (k_n,V / k_n,S) times the current structural mass, so the "
+            "structural pair sets the step, and each blow-up step runs the simulated time of `blowup_relax_steps` "
+            "steps at the true masses in fewer steps; the cycles run at the true masses. Steps of the blow-up "
+            "(all 10 steps), mean over the seeds: " + "; ".join(f"{k}: {v:.0f}" for k, v in used.items()) +
+            ". The reference is the paper-faithful `none` at the reference steps.",
+            groups, "blowup_mass_scaling", "VEM blow-up time step: relative error of the final packing")
+        cpu = {lab: mean([r["cpu"] for r in runs]) for lab, runs in groups}
+        ok = [lab for lab, _ in groups if not flags[lab]]
+        best = min(ok, key=lambda k: cpu[k]) if ok else groups[0][0]
+        sig = {lab: flags[lab] for lab, _ in groups if flags[lab]}
+        self.w("Protocol errors the seeds resolve (`*`), by setting: "
+               + ("; ".join(f"{lab}: {', '.join(v)}" for lab, v in sig.items()) if sig else "none") + ". CPU time "
+               f"(the whole run: VEM, metrics, report) relative to the base setting (none {base}): "
+               + "; ".join(f"{lab}: {cpu[lab] / cpu[f'none {base}']:.2f}" for lab, _ in groups) + ".")
+        self.w()
+        self.w(f"**Cheapest with no resolved protocol error: `{best}`** ({fsec(cpu[best])} s of CPU per run here; "
+               "rule: the least CPU time among the settings with no `*`). The `blowup_relax_steps` column is "
+               "measured at this size only; at the paper's size the seed noise is smaller, so prefer the base "
+               "relaxation with the mass scaling there.")
+        self.w()
+
     def section_safety(self):
         p = self.plan
         energy = read_jsonl(os.path.join(self.work, "energy.jsonl"))
@@ -729,16 +763,19 @@ class Report:
 
     def write(self):
         self.load_vem()
-        self.header()
-        self.section_samples()
-        self.section_voronoi()
-        self.section_spc()
-        self.section_blowup()
-        self.section_safety()
-        self.section_skin()
-        self.section_threads()
-        self.closing()
-        text = "\n".join(self.out).rstrip() + "\n"
+        sections = [("samples", self.section_samples), ("voronoi", self.section_voronoi),
+                    ("steps_per_cycle", self.section_spc), ("blowup_relax", self.section_blowup),
+                    ("blowup_mass_scaling", self.section_mass_scaling), ("safety", self.section_safety),
+                    ("skin", self.section_skin), ("threads", self.section_threads)]
+        only = [k for k in self.plan.get("only", "").split(",") if k]
+        if not only:
+            self.header()
+            for _, section in sections:
+                section()
+            self.closing()
+            text = "\n".join(self.out).rstrip() + "\n"
+        else:
+            text = self.splice([(name, section) for name, section in sections if name in only])
         # Everything exists: the PNGs into place, then the document by an atomic rename.
         doc_dir = os.path.dirname(os.path.abspath(self.doc))
         png_dir = os.path.join(doc_dir, self.png_dir_name)
@@ -751,6 +788,34 @@ class Report:
         with open(tmp, "w") as f:
             f.write(text)
         os.replace(tmp, self.doc)
+
+
+    def splice(self, sections):
+        """--only: the chosen sections replace the sections with the same heading in the existing document
+        (or go before its closing section), each saying when and where it was measured; the rest is kept."""
+        p = self.plan
+        try:
+            with open(self.doc) as f:
+                lines = f.read().rstrip("\n").split("\n")
+        except OSError:
+            die(f"{self.doc}: --only replaces sections of an existing document, and it cannot be read")
+        for name, section in sections:
+            self.out = []
+            section()
+            new = self.out
+            new.insert(1, "")
+            new.insert(2, f"Re-measured on its own by `{p['command']}` on {p['date']} (commit {p['commit']}), "
+                          f"{p['cores']} shared cores, load average {p['load_start']} at the start, {p['load_end']} at "
+                          f"the end; {p['total_s']} s in all. The reference rows are this run's own reference runs.")
+            heading = new[0]
+            starts = [i for i, l in enumerate(lines) if l == heading]
+            if starts:
+                a = starts[0]
+                b = next((i for i in range(a + 1, len(lines)) if lines[i].startswith("## ")), len(lines))
+            else:
+                a = b = next((i for i, l in enumerate(lines) if l == "## What to pick"), len(lines))
+            lines[a:b] = new
+        return "\n".join(lines).rstrip() + "\n"
 
 
 def main():
