@@ -16,7 +16,9 @@
 #include <QToolBar>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "chart_widget.hpp"
 #include "compare_view.hpp"
@@ -25,6 +27,7 @@
 #include "packlab/plugin_loader.hpp"
 #include "packlab/render/particle_values.hpp"
 #include "packlab/render/slice_view.hpp"
+#include "packlab/run_folder.hpp"
 #include "packlab/version.hpp"
 #include "scene_panel.hpp"
 #include "slice_widget.hpp"
@@ -130,6 +133,7 @@ MainWindow::MainWindow(const std::vector<std::string>& plugin_files, QWidget* pa
         m_live.reset();
         statusBar()->showMessage(tr("run finished"), 10000);
     });
+    connect(m_scene, &ScenePanel::folder_replaced, this, [this](const QString& dir) { close_documents_from(dir); });
     connect(m_study, &StudyView::open_run, this, [this](const QString& run_folder) {
         if (open_path(run_folder)) show_tab("3D");
     });
@@ -200,6 +204,8 @@ bool MainWindow::open_path(const QString& path, double box_edge) {
         if (is_study_folder(path)) {
             m_study->open_folder(path);
             show_tab("Study");
+        } else if (QFileInfo(path).isDir() && open_unfinished_run(p)) {
+            show_tab("Run");
         } else if (QFileInfo(path).suffix() == "toml") {
             m_scene->load_scene(p);
             show_tab("Run");
@@ -214,6 +220,55 @@ bool MainWindow::open_path(const QString& path, double box_edge) {
     remember_recent(QFileInfo(path).absoluteFilePath());
     statusBar()->showMessage(tr("opened %1").arg(path), 5000);
     return true;
+}
+
+bool MainWindow::open_unfinished_run(const std::string& dir) {
+    const FolderContents found = inspect_folder(dir);
+    if (found.state.empty() || found.state == "finished") return false;
+    m_scene->show_unfinished_run(dir, found);  // UserError when it records no scene
+    // A run stopped while computing its metrics has written its packing: that one is current.
+    if (found.stage == "metrics") add_document(open_document(dir), false);
+    return true;
+}
+
+namespace {
+// The same folder, however it was written (relative, trailing slash, symbolic links).
+bool same_folder(const std::string& a, const std::string& b) {
+    std::error_code e1, e2;
+    const auto pa = std::filesystem::weakly_canonical(a, e1), pb = std::filesystem::weakly_canonical(b, e2);
+    return !e1 && !e2 && (pa / "").lexically_normal() == (pb / "").lexically_normal();
+}
+}  // namespace
+
+void MainWindow::close_documents_from(const QString& dir) {
+    const std::string folder = dir.toStdString();
+    bool closed = false;
+    for (int i = static_cast<int>(m_docs.size()) - 1; i >= 0; --i) {
+        const auto doc = m_docs[static_cast<std::size_t>(i)];
+        const bool from_folder = same_folder(doc->source, folder) ||
+                                 (!std::filesystem::is_directory(doc->source) &&
+                                  same_folder(std::filesystem::path(doc->source).parent_path().string(), folder));
+        if (!from_folder) continue;
+        m_docs.erase(m_docs.begin() + i);
+        m_doc_box->removeItem(i);
+        if (m_live == doc) m_live.reset();
+        if (m_current >= i) --m_current;
+        closed = true;
+    }
+    if (!closed) return;
+    m_compare->set_documents(m_docs);
+    if (m_docs.empty()) {
+        // The views point into the closed documents' frames: empty them.
+        m_current = -1;
+        m_view3d->clear();
+        m_view3d->set_info(tr("The packings of %1 were closed: a new run is replacing it.").arg(dir));
+        m_slice->clear();
+        m_metrics->set_document(nullptr);
+        return;
+    }
+    m_current = std::clamp(m_current, 0, static_cast<int>(m_docs.size()) - 1);
+    m_doc_box->setCurrentIndex(m_current);
+    refresh_views(false);
 }
 
 void MainWindow::add_document(std::shared_ptr<PackingDocument> doc, bool replace_live) {

@@ -60,6 +60,11 @@ protected:
 private:
     void add_document(std::shared_ptr<PackingDocument> doc, bool replace_live);
     void select_document(int index);
+    // Closes the packings opened from run folder `dir` (or from a file in it): a new run replaced it.
+    void close_documents_from(const QString& dir);
+    // An unfinished run folder (run.json says stopped, failed or running): the Run tab shows its
+    // state and Resume; a packing it already wrote (stopped during the metrics) opens too.
+    bool open_unfinished_run(const std::string& dir);
     void refresh_views(bool keep_camera);
     void refresh_slice();
     void refresh_color_choices();  // the base quantities plus the current packing's per-particle series

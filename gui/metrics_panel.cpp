@@ -5,10 +5,13 @@
 #include <QHeaderView>
 #include <QLabel>
 #include <QPushButton>
+#include <QScrollBar>
 #include <QSplitter>
 #include <QTableWidget>
 #include <QVBoxLayout>
 #include <fmt/format.h>
+
+#include <algorithm>
 #include <toml++/toml.h>
 
 #include "chart_widget.hpp"
@@ -18,6 +21,11 @@
 #include "param_form.hpp"
 
 namespace packlab::gui {
+
+namespace {
+// The widest the results table makes its pane (px): at 1024 px the chart keeps the rest.
+constexpr int max_table_width = 560;
+}  // namespace
 
 MetricsPanel::MetricsPanel(const Registry& registry, QWidget* parent) : QWidget(parent), m_registry(registry) {
     auto* outer = new QHBoxLayout(this);
@@ -51,7 +59,10 @@ MetricsPanel::MetricsPanel(const Registry& registry, QWidget* parent) : QWidget(
     m_table = new QTableWidget(0, 5, left);
     m_table->setObjectName("results_table");
     m_table->setHorizontalHeaderLabels({tr("metric"), tr("quantity"), tr("value"), tr("± error"), tr("unit")});
-    m_table->horizontalHeader()->setStretchLastSection(true);
+    // Columns as wide as their content (fit_table); a stretched last column would keep a width
+    // from an earlier layout and run past the pane.
+    m_table->horizontalHeader()->setStretchLastSection(false);
+    m_table->verticalHeader()->hide();  // row numbers say nothing here; the columns need the room
     m_table->setEditTriggers(QAbstractItemView::NoEditTriggers);
     layout->addWidget(m_table, 1);
 
@@ -66,6 +77,7 @@ MetricsPanel::MetricsPanel(const Registry& registry, QWidget* parent) : QWidget(
     splitter->addWidget(left);
     splitter->addWidget(right);
     splitter->setStretchFactor(1, 1);
+    splitter->setChildrenCollapsible(false);
 
     connect(m_metric, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] { rebuild_form(); });
     connect(m_compute, &QPushButton::clicked, this, [this] { compute(); });
@@ -198,10 +210,20 @@ void MetricsPanel::show_results() {
         for (const auto& w : r.warnings) warnings << QString::fromStdString(r.metric + ": " + w);
     }
     if (!warnings.isEmpty()) m_status->setText(tr("warnings:\n") + warnings.join("\n"));
+    fit_table();
     const int keep = m_series->findText(chosen);
     m_series->setCurrentIndex(keep >= 0 ? keep : 0);
     m_series->blockSignals(false);
     show_series();
+}
+
+void MetricsPanel::fit_table() {
+    // Whole names, values, errors and units: each column as wide as its content, and the table as
+    // wide as its columns (up to a limit that leaves the chart room), so nothing hides to the right.
+    m_table->resizeColumnsToContents();
+    int need = 2 * m_table->frameWidth() + m_table->verticalScrollBar()->sizeHint().width();
+    for (int c = 0; c < m_table->columnCount(); ++c) need += m_table->horizontalHeader()->sectionSize(c);
+    m_table->setMinimumWidth(std::min(need, max_table_width));
 }
 
 void MetricsPanel::show_series() {

@@ -42,6 +42,7 @@ private:
     void rebuild_form();
     void show_results();
     void show_series();
+    void fit_table();
 
     const Registry& m_registry;
     std::shared_ptr<PackingDocument> m_doc;

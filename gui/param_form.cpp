@@ -91,17 +91,19 @@ ParamForm::ParamForm(const Schema& schema, const QString& title, const toml::tab
         row.problem = new QLabel(this);
         row.problem->setStyleSheet("color: #c0392b");
         row.problem->setWordWrap(true);
+        // The reason wraps to the editor's width instead of widening the form past its pane.
+        QSizePolicy wrap(QSizePolicy::Ignored, QSizePolicy::Preferred);
+        wrap.setHeightForWidth(true);
+        row.problem->setSizePolicy(wrap);
         row.problem->hide();
-        auto* cell = new QWidget(this);
-        auto* cell_layout = new QVBoxLayout(cell);
-        cell_layout->setContentsMargins(0, 0, 0, 0);
-        cell_layout->addWidget(row.editor);
-        cell_layout->addWidget(row.problem);
         QString label = QString::fromStdString(p.name);
         if (!p.unit.empty() && p.unit != "1") label += QString(" [%1]").arg(QString::fromStdString(p.unit));
         auto* name_label = new QLabel(label, this);
         name_label->setToolTip(tip);
-        form->addRow(name_label, cell);
+        form->addRow(name_label, row.editor);
+        // The reason under the row, as wide as the form: a long one ("--set protocol.key: ...
+        // allowed 0 < key < bound") wraps instead of being cut at the editor's width.
+        form->addRow(row.problem);
         m_rows.emplace(p.name, row);
     }
 }
@@ -149,6 +151,11 @@ QString ParamForm::problem(const std::string& key) const {
 QWidget* ParamForm::editor(const std::string& key) const {
     const auto it = m_rows.find(key);
     return it == m_rows.end() ? nullptr : it->second.editor;
+}
+
+QLabel* ParamForm::problem_label(const std::string& key) const {
+    const auto it = m_rows.find(key);
+    return it == m_rows.end() ? nullptr : it->second.problem;
 }
 
 bool ParamForm::set_text(const std::string& key, const QString& text) {

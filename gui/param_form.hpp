@@ -29,6 +29,7 @@ public:
     bool has_problems() const;
     QString problem(const std::string& key) const;  // "" when the value was accepted
     QWidget* editor(const std::string& key) const;
+    QLabel* problem_label(const std::string& key) const;  // where mark() shows the reason
     // Sets the editor's text as a user would (numbers, strings, "true"/"false", a choice) and emits
     // edited. For scripting and tests. False for an unknown key.
     bool set_text(const std::string& key, const QString& text);

@@ -10,6 +10,7 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QScrollArea>
+#include <QScrollBar>
 #include <QSplitter>
 #include <QVBoxLayout>
 #include <fmt/format.h>
@@ -22,7 +23,6 @@
 #include "packlab/render/chart.hpp"
 #include "packlab/scene.hpp"
 #include "param_form.hpp"
-#include "run_worker.hpp"
 
 namespace fs = std::filesystem;
 
@@ -45,8 +45,19 @@ ScenePanel::ScenePanel(const Registry& registry, QWidget* parent) : QWidget(pare
     m_out_dir->setToolTip(tr("Where the run writes its packings, history.csv, run.json and results.json"));
     out_row->addWidget(m_out_dir, 1);
     layout->addLayout(out_row);
+    // The state of an unfinished run folder that was opened (stopped, died, failed, busy).
+    m_folder_state = new QLabel(left);
+    m_folder_state->setObjectName("folder_state");
+    m_folder_state->setWordWrap(true);
+    m_folder_state->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    m_folder_state->setStyleSheet("QLabel { background: #fff3cd; color: #664d03; padding: 4px; }");
+    m_folder_state->hide();
+    layout->addWidget(m_folder_state);
     auto* scroll = new QScrollArea(left);
+    m_forms_scroll = scroll;
     scroll->setWidgetResizable(true);
+    // The forms scroll up and down only: their pane is kept as wide as their fields need (below).
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
     m_forms_box = new QWidget(scroll);
     m_forms_layout = new QVBoxLayout(m_forms_box);
     m_forms_layout->addStretch(1);
@@ -59,7 +70,11 @@ ScenePanel::ScenePanel(const Registry& registry, QWidget* parent) : QWidget(pare
     m_cancel->setObjectName("cancel_button");
     m_cancel->setEnabled(false);
     m_run->setEnabled(false);
+    m_resume = new QPushButton(tr("Resume"), left);
+    m_resume->setObjectName("resume_button");
+    m_resume->hide();  // offered only for a run that stopped before its end
     buttons->addWidget(m_run);
+    buttons->addWidget(m_resume);
     buttons->addWidget(m_cancel);
     layout->addLayout(buttons);
     m_progress = new QProgressBar(left);
@@ -76,6 +91,7 @@ ScenePanel::ScenePanel(const Registry& registry, QWidget* parent) : QWidget(pare
     m_history = new ChartWidget(right);
     m_history->clear(tr("The VEM history (CN and maximum overlap per stage) appears here while a scene runs."));
     m_log = new QPlainTextEdit(right);
+    m_log->setObjectName("run_log");
     m_log->setReadOnly(true);
     m_log->setMaximumBlockCount(5000);
     right->addWidget(m_history);
@@ -83,9 +99,11 @@ ScenePanel::ScenePanel(const Registry& registry, QWidget* parent) : QWidget(pare
     splitter->addWidget(left);
     splitter->addWidget(right);
     splitter->setStretchFactor(1, 1);
+    splitter->setChildrenCollapsible(false);
 
     connect(m_run, &QPushButton::clicked, this, [this] { start_run(); });
     connect(m_cancel, &QPushButton::clicked, this, &ScenePanel::cancel_run);
+    connect(m_resume, &QPushButton::clicked, this, [this] { resume_run(); });
 }
 
 ScenePanel::~ScenePanel() {
@@ -100,6 +118,8 @@ void ScenePanel::load_scene(const std::string& path) {
     if (running()) throw UserError("a scene is running: cancel it before opening another");
     const Scene scene = packlab::load_scene(path, {}, &m_registry);  // throws the loader's message
     toml::table root = toml::parse_file(path);
+    offer_resume("");
+    m_folder_state->hide();
 
     for (auto& [name, form] : m_forms) form->deleteLater();
     m_forms.clear();
@@ -138,6 +158,11 @@ void ScenePanel::load_scene(const std::string& path) {
                      .arg(QString::fromStdString(scene.protocol_name))
                      .arg(scene.metrics.size());
     m_title->setText(title);
+    // Every field visible without dragging the splitter: the pane is at least as wide as the
+    // widest form (labels, editors, the vertical scroll bar), and the splitter cannot shrink it.
+    m_forms_box->adjustSize();
+    m_forms_scroll->setMinimumWidth(m_forms_box->sizeHint().width() + m_forms_scroll->verticalScrollBar()->sizeHint().width() +
+                                    2 * m_forms_scroll->frameWidth());
     if (m_out_dir->text().isEmpty())
         m_out_dir->setText(QDir::current().filePath(QString("out/%1-gui").arg(QString::fromStdString(m_scene_name))));
     m_run->setEnabled(true);
@@ -186,8 +211,49 @@ ParamForm* ScenePanel::form(const std::string& section) const {
 void ScenePanel::set_output_dir(const QString& dir) { m_out_dir->setText(dir); }
 QString ScenePanel::output_dir() const { return m_out_dir->text(); }
 
+void ScenePanel::offer_resume(const std::string& dir) {
+    m_resumable_dir = dir;
+    m_resume->setVisible(!dir.empty());
+    m_resume->setEnabled(!dir.empty() && !running());
+    m_resume->setToolTip(dir.empty() ? QString()
+                                     : tr("Continue %1 from its checkpoint, as packlab run --resume %1 does")
+                                           .arg(QString::fromStdString(dir)));
+}
+
+void ScenePanel::show_unfinished_run(const std::string& dir, const FolderContents& found) {
+    if (running()) throw UserError("a scene is running: cancel it before opening another run");
+    const RecordedRun recorded = recorded_run(dir);  // the same record `packlab run --resume` reads
+    load_scene(recorded.scene_path);
+    m_out_dir->setText(QString::fromStdString(dir));
+    const QString where = found.stage.empty() ? QString() : tr(" (in its %1 stage)").arg(QString::fromStdString(found.stage));
+    QString state;
+    bool resumable = false;
+    if (found.state == "stopped" || found.stale) {
+        state = found.stale ? tr("<b>Stopped</b>: this run ended before its end without saying so (run.json says "
+                                 "running, but no process holds the folder).")
+                            : tr("<b>Stopped</b>%1: this run was stopped before its end.").arg(where);
+        state += tr(" Its checkpoint holds the last finished stage; <b>Resume</b> continues it from there, as "
+                    "<tt>packlab run --resume %1</tt> does.")
+                     .arg(QString::fromStdString(dir).toHtmlEscaped());
+        resumable = true;
+    } else if (found.state == "running") {
+        state = tr("<b>Running</b>: another packlab process is writing this run now; open it again when it ends.");
+    } else {
+        state = tr("<b>%1</b>%2: %3").arg(QString::fromStdString(found.state), where,
+                                        tr("the run did not finish; its run.json says why."));
+    }
+    m_folder_state->setText(state);
+    m_folder_state->show();
+    offer_resume(resumable ? dir : std::string());
+    QStringList sets;
+    for (const auto& o : recorded.overrides) sets << QString::fromStdString(o);
+    m_status->setText(sets.isEmpty() ? tr("The run's recorded scene is shown.")
+                                     : tr("The run's recorded scene is shown; it ran with %1.").arg(sets.join(", ")));
+}
+
 void ScenePanel::set_running(bool on) {
     m_run->setEnabled(!on && !m_scene_path.empty());
+    m_resume->setEnabled(!on && !m_resumable_dir.empty());
     m_cancel->setEnabled(on);
     m_out_dir->setEnabled(!on);
     m_forms_box->setEnabled(!on);
@@ -206,23 +272,48 @@ bool ScenePanel::start_run() {
     FolderMode mode = FolderMode::fresh;
     const FolderContents found = inspect_folder(out);
     if (found.holds_run()) {
-        const auto answer = QMessageBox::question(
-            this, tr("Output folder holds a run"),
-            tr("%1 holds %2.\nReplace it? Only packlab's files are removed; your other files stay.")
-                .arg(QString::fromStdString(out), QString::fromStdString(found.describe())));
-        if (answer != QMessageBox::Yes) return false;
+        QMessageBox box(QMessageBox::Question, tr("Output folder holds a run"),
+                        tr("%1 holds %2.\nReplace it? Only packlab's files are removed; your other files stay.")
+                            .arg(QString::fromStdString(out), QString::fromStdString(found.describe())),
+                        QMessageBox::Yes | QMessageBox::No, this);
+        box.setObjectName("replace_run_question");
+        box.setDefaultButton(QMessageBox::No);
+        if (box.exec() != QMessageBox::Yes) return false;
         mode = FolderMode::replace;
+        // The new run clears the folder as it opens it (packlab run --force): what was opened
+        // from it goes, so no old packing is shown as if it were the folder's.
+        emit folder_replaced(QString::fromStdString(out));
     }
+    return launch(RunRequest{m_scene_path, overrides(), out, mode});
+}
+
+bool ScenePanel::resume_run() {
+    if (running() || m_resumable_dir.empty()) return false;
+    RecordedRun recorded;
+    try {
+        recorded = recorded_run(m_resumable_dir);
+    } catch (const std::exception& e) {
+        m_status->setText(QString::fromStdString(e.what()));
+        return false;
+    }
+    return launch(RunRequest{recorded.scene_path, recorded.overrides, m_resumable_dir, FolderMode::resume});
+}
+
+bool ScenePanel::launch(const RunRequest& request) {
+    const std::string out = request.out_dir;
+    const bool resuming = request.mode == FolderMode::resume;
+    offer_resume("");
+    m_folder_state->hide();
     m_run_dir = out;
     m_stop = false;
     m_log->clear();
     m_progress->setValue(0);
     m_history->clear(tr("waiting for the first stage..."));
     m_last_stage.clear();
-    m_status->setText(tr("Running into %1 ...").arg(QString::fromStdString(out)));
+    m_status->setText((resuming ? tr("Resuming %1 ...") : tr("Running into %1 ...")).arg(QString::fromStdString(out)));
 
     m_thread = new QThread(this);
-    auto* worker = new RunWorker(m_registry, RunRequest{m_scene_path, overrides(), out, mode}, &m_stop);
+    auto* worker = new RunWorker(m_registry, request, &m_stop);
     worker->moveToThread(m_thread);
     connect(m_thread, &QThread::started, worker, &RunWorker::run);
     connect(worker, &RunWorker::log_text, this, [this](const QString& text) {
@@ -254,10 +345,18 @@ bool ScenePanel::start_run() {
     connect(worker, &RunWorker::finished, this, [this, done](const std::shared_ptr<const SceneRunOutcome>& outcome) {
         done();
         refresh_history();
+        if (outcome->already_finished) {
+            const QString msg = tr("%1 is finished; nothing to resume (File > Open shows it).").arg(QString::fromStdString(m_run_dir));
+            m_status->setText(msg);
+            emit run_stopped(false, msg);
+            return;
+        }
         if (outcome->interrupted) {
-            const QString msg = tr("Cancelled. Kept: the last finished stage (%1). Continue with: packlab run --resume %2")
+            const QString msg = tr("Cancelled. Kept: the last finished stage (%1). Resume continues it "
+                                   "(as packlab run --resume %2).")
                                     .arg(m_last_stage.isEmpty() ? tr("none") : m_last_stage, QString::fromStdString(m_run_dir));
             m_status->setText(msg);
+            offer_resume(m_run_dir);
             emit run_stopped(true, msg);
             return;
         }

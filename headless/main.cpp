@@ -122,8 +122,6 @@ struct RunArgs {
     int ranks = 1;       // MPI ranks with --engine
 };
 
-using packlab::resume_overrides_file;
-using packlab::resume_scene_file;
 
 // Prints each result's scalars, one line each: what a user wants to see at the end of a run.
 void print_results(const std::vector<packlab::Result>& results) {
@@ -193,17 +191,9 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
             if (!a.sets.empty())
                 throw packlab::UserError("--resume DIR without a scene continues the run as recorded in DIR; --set "
                                          "cannot change it (give the scene too, or start a new run)");
-            const fs::path scene = fs::path(a.resume_dir) / resume_scene_file;
-            if (!fs::is_regular_file(scene, ec))
-                throw packlab::UserError(fmt::format("--resume {}: not a resumable run folder (no {})", a.resume_dir,
-                                                     resume_scene_file));
-            a.scene_path = scene.string();
-            const fs::path overrides = fs::path(a.resume_dir) / resume_overrides_file;
-            if (fs::exists(overrides, ec)) {
-                std::istringstream lines(packlab::read_text_file(overrides.string()));
-                for (std::string line; std::getline(lines, line);)
-                    if (!line.empty()) a.sets.push_back(line);
-            }
+            packlab::RecordedRun recorded = packlab::recorded_run(a.resume_dir);
+            a.scene_path = recorded.scene_path;
+            a.sets = std::move(recorded.overrides);
         }
         a.out_dir = a.resume_dir;
     } else {

@@ -257,6 +257,23 @@ void export_scene(const Scene& scene, const Registry& registry, const std::strin
     }
 }
 
+RecordedRun recorded_run(const std::string& dir) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) throw UserError(fmt::format("--resume {}: no such folder", dir));
+    const fs::path scene = fs::path(dir) / resume_scene_file;
+    if (!fs::is_regular_file(scene, ec))
+        throw UserError(fmt::format("--resume {}: not a resumable run folder (no {})", dir, resume_scene_file));
+    RecordedRun recorded;
+    recorded.scene_path = scene.string();
+    const fs::path overrides = fs::path(dir) / resume_overrides_file;
+    if (fs::exists(overrides, ec)) {
+        std::istringstream lines(read_text_file(overrides.string()));
+        for (std::string line; std::getline(lines, line);)
+            if (!line.empty()) recorded.overrides.push_back(line);
+    }
+    return recorded;
+}
+
 SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,
                           const std::vector<std::string>& overrides, const std::string& out_dir, FolderMode mode,
                           const SceneRunHooks& hooks) {

@@ -9,14 +9,18 @@
 #include <QImage>
 #include <QLabel>
 #include <QMessageBox>
+#include <QPlainTextEdit>
 #include <QProgressBar>
+#include <QScrollArea>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QSlider>
 #include <QStandardPaths>
+#include <QHeaderView>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTimer>
 #include <vtkGenericOpenGLRenderWindow.h>
 
 #include <algorithm>
@@ -126,6 +130,19 @@ Expected top_particle_pixel(const Frame& frame, const render::SliceOptions& o, c
     const int px = static_cast<int>((best->u - rect.u_min) / (rect.u_max - rect.u_min) * img.width());
     const int py = static_cast<int>((best->v - rect.v_min) / (rect.v_max - rect.v_min) * img.height());
     return {px, img.height() - 1 - py, frame.species[best->index]};
+}
+
+// Answers the next question box named `name` with `button` once it is up.
+void answer_question(const QString& name, QMessageBox::StandardButton button) {
+    auto* timer = new QTimer;
+    QObject::connect(timer, &QTimer::timeout, [timer, name, button] {
+        auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget());
+        if (!box || box->objectName() != name) return;
+        timer->stop();
+        timer->deleteLater();
+        QTest::mouseClick(box->button(button), Qt::LeftButton);
+    });
+    timer->start(50);
 }
 
 }  // namespace
@@ -353,6 +370,179 @@ private slots:
                  qPrintable(rows.last() + " vs " + stage));
         QVERIFY(QFile::exists(out + "/checkpoint.bin"));
         QVERIFY(!QFile::exists(out + "/packing.packing"));
+    }
+
+    // A run cancelled before its end leaves a stopped run folder (run.json "stopped", history.csv
+    // and checkpoint.bin, no packing). Opened again in a new window, the Run tab says it stopped
+    // and offers Resume, which continues it from its checkpoint as `packlab run --resume` does:
+    // the first stage it runs is the one after the last stage in history.csv, and it ends with
+    // the final packing.
+    void resumes_a_stopped_run_folder() {
+        const QString out = m_dir.filePath("stopped_out");
+        {
+            // 10000 steps per cycle: the cancel at cycle 1 lands within cycle 2 (~1 s), not after it.
+            auto w = window_with(tiny_scene(m_dir, "stopped", "", 10000));
+            auto* panel = w->scene_panel();
+            panel->set_output_dir(out);
+            connect(panel, &gui::ScenePanel::live_document, panel, [panel](std::shared_ptr<gui::PackingDocument> d) {
+                if (QString::fromStdString(d->label).contains("cycle 1")) panel->cancel_run();
+            });
+            QVERIFY(panel->start_run());
+            QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 120000);
+        }
+        QVERIFY(QFile::exists(out + "/checkpoint.bin"));
+        QVERIFY(!QFile::exists(out + "/packing.packing"));
+        QFile history(out + "/history.csv");
+        QVERIFY(history.open(QIODevice::ReadOnly));
+        const QStringList last = QString(history.readAll()).trimmed().split('\n').last().split(',');
+        history.close();
+        // The stage after the last one recorded: the tiny scene has 4 blow-up steps, then cycles.
+        const int index = last.value(1).toInt();
+        const QString next = last.value(0) == "blowup" && index < 4 ? QString("blowup %1").arg(index + 1)
+                             : last.value(0) == "blowup"            ? QString("cycle 1")
+                                                                    : QString("cycle %1").arg(index + 1);
+
+        auto w = window_with();
+        QVERIFY2(w->open_path(out), qPrintable(w->last_error()));
+        auto* panel = w->scene_panel();
+        auto* state = panel->findChild<QLabel*>("folder_state");
+        QVERIFY(state->isVisible());
+        QVERIFY2(state->text().contains("Stopped") && state->text().contains("Resume"), qPrintable(state->text()));
+        auto* resume = panel->findChild<QPushButton*>("resume_button");
+        QVERIFY(resume->isVisible() && resume->isEnabled());
+        QCOMPARE(panel->output_dir(), out);
+        QStringList stages;
+        connect(panel, &gui::ScenePanel::live_document, this, [&stages](std::shared_ptr<gui::PackingDocument> d) {
+            stages << QString::fromStdString(d->label);
+        });
+        QTest::mouseClick(resume, Qt::LeftButton);
+        QVERIFY(panel->running());
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 120000);
+        QVERIFY(!stages.isEmpty());
+        QVERIFY2(stages.front() == QString("stopped (%1)").arg(next), qPrintable(stages.front() + ", expected " + next));
+        const QString log = panel->findChild<QPlainTextEdit*>("run_log")->toPlainText();
+        QVERIFY2(log.contains("resuming after"), qPrintable(log.left(400)));
+        QVERIFY(QFile::exists(out + "/packing.packing"));
+        QVERIFY(!QFile::exists(out + "/checkpoint.bin"));  // finished: nothing left to resume
+        QCOMPARE(QString::fromStdString(w->current_document()->label), QString("stopped"));
+        QCOMPARE(w->current_document()->frame.size(), std::size_t(150));
+        QVERIFY(!resume->isVisible());
+    }
+
+    // Re-running into a finished run folder replaces it (the user says Yes): cancelled at once,
+    // the folder holds the stopped new run only, and no packing of the old run stays open as if
+    // it were the folder's; opened again, the folder shows as stopped.
+    void rerun_into_a_finished_folder_closes_its_old_packing() {
+        auto w = window_with(tiny_scene(m_dir, "again", "[[metric]]\nname = \"coordination\"\n"));
+        auto* panel = w->scene_panel();
+        const QString out = m_dir.filePath("again_out");
+        panel->set_output_dir(out);
+        QVERIFY(panel->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 120000);
+        QVERIFY(w->open_path(out));  // the finished folder, as a user opens it
+        QVERIFY(w->current_document()->result("coordination"));
+        answer_question("replace_run_question", QMessageBox::Yes);
+        connect(panel, &gui::ScenePanel::live_document, panel, [panel] { panel->cancel_run(); });
+        QVERIFY(panel->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 60000);
+        QVERIFY(!QFile::exists(out + "/packing.packing") && !QFile::exists(out + "/results.json"));
+        QVERIFY(QFile::exists(out + "/checkpoint.bin"));
+        QVERIFY(!w->documents().empty());
+        for (const auto& doc : w->documents()) {
+            // Only the new run's snapshot (voids included, no metrics) is left.
+            QVERIFY2(doc->results.empty() && doc->frame.size() == 300, doc->label.c_str());
+        }
+        QVERIFY(w->open_path(out));
+        QVERIFY(panel->findChild<QLabel*>("folder_state")->text().contains("Stopped"));
+        QVERIFY(panel->findChild<QPushButton*>("resume_button")->isVisible());
+    }
+
+    // At 1024x768 every pane shows its content without dragging a splitter: the Run tab's fields
+    // lie whole inside the window (not cut by the forms' pane), a refused value's reason is
+    // wrapped to its full height, and the metrics table shows every column (± error, unit) and
+    // whole names. Screenshots of both tabs go to the build folder (docs/gui.md).
+    void every_pane_fits_at_1024x768() {
+        auto w = std::make_unique<MainWindow>();
+        w->resize(1024, 768);
+        w->show();
+        QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+        QVERIFY(w->open_path(QString::fromStdString(tiny_scene(m_dir, "layout", ""))));
+        QTest::qWait(100);
+        const QRect window = w->rect();
+        // A widget's rectangle in window coordinates, and whether its full width is drawn.
+        auto in_window = [&](const QWidget* x) { return QRect(x->mapTo(w.get(), QPoint(0, 0)), x->size()); };
+        auto whole_width = [](const QWidget* x) { return x->visibleRegion().boundingRect().width() == x->width(); };
+        auto* panel = w->scene_panel();
+        auto* scroll = panel->findChild<QScrollArea*>();
+        QVERIFY(scroll);
+        int editors = 0;
+        for (const char* section : {"scene", "protocol", "damping", "integrator", "output"}) {
+            gui::ParamForm* form = panel->form(section);
+            QVERIFY2(form, section);
+            for (const Param& p : form->schema().params()) {
+                QWidget* editor = form->editor(p.name);
+                scroll->ensureWidgetVisible(editor, 0, 50);
+                QTest::qWait(10);
+                const QString what = QString("%1.%2 at %3,%4 %5x%6").arg(section, QString::fromStdString(p.name))
+                                         .arg(in_window(editor).x()).arg(in_window(editor).y())
+                                         .arg(editor->width()).arg(editor->height());
+                QVERIFY2(editor->isVisible() && window.contains(in_window(editor)), qPrintable(what));
+                QVERIFY2(whole_width(editor) && editor->width() >= 80, qPrintable(what));
+                ++editors;
+            }
+        }
+        QVERIFY(editors >= 10);
+        // The forms are as wide as their pane shows: nothing hides to the right or left.
+        QVERIFY2(scroll->widget()->width() <= scroll->viewport()->width(),
+                 qPrintable(QString("forms %1 px wide in a %2 px pane").arg(scroll->widget()->width()).arg(scroll->viewport()->width())));
+        // A refused value: the reason is shown whole, wrapped within the pane.
+        QVERIFY(!panel->edit("protocol", "volume_fraction", "0.9").isEmpty());
+        QTest::qWait(50);
+        QLabel* reason = panel->form("protocol")->problem_label("volume_fraction");
+        scroll->ensureWidgetVisible(reason, 0, 50);
+        QTest::qWait(50);
+        QVERIFY2(scroll->widget()->width() <= scroll->viewport()->width(),
+                 qPrintable(QString("with the reason: forms %1 px wide in a %2 px pane").arg(scroll->widget()->width()).arg(scroll->viewport()->width())));
+        QVERIFY(reason->isVisible() && reason->text().contains("volume_fraction <"));
+        QVERIFY2(window.contains(in_window(reason)) && whole_width(reason), qPrintable(reason->text()));
+        for (const QString& word : reason->text().split(' ', Qt::SkipEmptyParts))
+            QVERIFY2(reason->fontMetrics().horizontalAdvance(word) <= reason->contentsRect().width(),
+                     qPrintable(QString("'%1' is wider than the %2 px reason").arg(word).arg(reason->contentsRect().width())));
+        QVERIFY2(reason->height() >= reason->heightForWidth(reason->width()),
+                 qPrintable(QString("%1 px high, needs %2").arg(reason->height()).arg(reason->heightForWidth(reason->width()))));
+        QVERIFY(w->grab().save(QString(PACKLAB_BINARY_DIR) + "/gui-run-1024.png", "PNG"));
+
+        // The metrics table after two metrics: every column inside the table's viewport, each
+        // name, value, error and unit as wide as its column allows.
+        QVERIFY(w->open_path(QString::fromStdString(m_packing_a)));
+        w->show_tab("Metrics");
+        auto* m = w->metrics();
+        for (const char* metric : {"voronoi", "coordination"}) {
+            QVERIFY(m->choose_metric(metric));
+            QVERIFY(m->compute());
+            QTRY_VERIFY_WITH_TIMEOUT(!m->busy(), 30000);
+        }
+        QTest::qWait(100);
+        QVERIFY(w->grab().save(QString(PACKLAB_BINARY_DIR) + "/gui-metrics-1024.png", "PNG"));
+        QTableWidget* table = m->table();
+        QVERIFY(table->rowCount() > 3);
+        qInfo("table %d wide (min %d), viewport %d", table->width(), table->minimumWidth(), table->viewport()->width());
+        QVERIFY2(window.contains(in_window(table)), "the table reaches beyond the window");
+        auto* header = table->horizontalHeader();
+        const int viewport = table->viewport()->width();
+        for (int c = 0; c < table->columnCount(); ++c) {
+            const QString name = table->horizontalHeaderItem(c)->text();
+            QVERIFY2(header->sectionViewportPosition(c) + header->sectionSize(c) <= viewport,
+                     qPrintable(QString("column '%1' ends at %2 of %3 px").arg(name)
+                                    .arg(header->sectionViewportPosition(c) + header->sectionSize(c)).arg(viewport)));
+            for (int r = 0; r < table->rowCount(); ++r) {
+                const QTableWidgetItem* item = table->item(r, c);
+                if (!item) continue;
+                const int text = table->fontMetrics().horizontalAdvance(item->text());
+                QVERIFY2(text < header->sectionSize(c), qPrintable(QString("'%1' (%2 px) is cut in a %3 px column")
+                                                                     .arg(item->text()).arg(text).arg(header->sectionSize(c))));
+            }
+        }
     }
 
     // Every format the core reads opens to the same particles: native, LAMMPS data, extended XYZ,

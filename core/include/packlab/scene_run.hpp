@@ -21,6 +21,15 @@ namespace packlab {
 inline constexpr const char* resume_scene_file = "scene.toml";
 inline constexpr const char* resume_overrides_file = "overrides.txt";
 
+// What `packlab run --resume DIR` continues, as recorded in DIR: the scene (DIR/scene.toml) and
+// the run's --set overrides (DIR/overrides.txt, one per line). The CLI and the GUI's Resume both
+// start from it. UserError when DIR is missing or holds no recorded scene.
+struct RecordedRun {
+    std::string scene_path;
+    std::vector<std::string> overrides;
+};
+RecordedRun recorded_run(const std::string& dir);
+
 struct SceneRunHooks {
     std::ostream* log = nullptr;                         // the run log (required)
     bool terminal = false;                               // stderr is a terminal (progress redraws a line)
