@@ -104,6 +104,34 @@ TEST(Vem, ResumeAfterAnInterruptionGivesTheIdenticalResult) {
     EXPECT_EQ(strip_wall(whole.history), strip_wall(rest.history));
 }
 
+// With the blow-up's mass scaling, a resume in the blow-up (after step 2 of 4) and one at the first
+// cycle (after step 4) give the uninterrupted run's packing and history bit for bit: a resumed engine
+// starts at the true void mass, so each blow-up step must set its own scaled mass, and the cycles
+// must get the true mass back whether or not the blow-up ran in this process.
+TEST(Vem, BlowupMassScalingResumesIdenticallyInAndAfterTheBlowup) {
+    const std::string scene = small_scene("blowup_mass_scaling = \"voids\"\n");
+    const Outcome whole = run_scene(temp_dir("scaled_whole"), scene);
+    for (int stage : {2, 4}) {
+        const fs::path dir = temp_dir("scaled_cut" + std::to_string(stage));
+        ASSERT_TRUE(run_scene(dir, scene, false, stage).interrupted) << stage;
+        const Outcome rest = run_scene(dir, scene, true);
+        ASSERT_FALSE(rest.interrupted);
+        ASSERT_EQ(whole.packing.particles.size(), rest.packing.particles.size());
+        for (std::size_t i = 0; i < whole.packing.particles.size(); ++i) {
+            EXPECT_EQ(whole.packing.particles[i].x, rest.packing.particles[i].x) << stage;
+            EXPECT_EQ(whole.packing.particles[i].y, rest.packing.particles[i].y) << stage;
+            EXPECT_EQ(whole.packing.particles[i].z, rest.packing.particles[i].z) << stage;
+        }
+        auto strip_wall = [](const std::string& h) {
+            std::string out;
+            std::istringstream in(h);
+            for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',')) + "\n";
+            return out;
+        };
+        EXPECT_EQ(strip_wall(whole.history), strip_wall(rest.history)) << stage;
+    }
+}
+
 // A stop requested in the middle of a cycle (the GUI's cancel) is honoured within a second, not at
 // the end of the cycle; the cycle in progress is discarded, so the checkpoint and the last snapshot
 // are the last finished cycle, and resuming gives the same packing as the uninterrupted run.
