@@ -1,12 +1,17 @@
 // The 3D view of the open packing: imposter spheres (core/render view3d), rotate and zoom with the
-// mouse, click a particle to pick it.
+// mouse, click a particle to pick it (it is outlined); the default camera fits the whole box,
+// Reset and the six axis buttons look at it again, a triad in the corner shows x, y, z.
 #pragma once
 #include <QWidget>
+#include <vtkSmartPointer.h>
 
 #include "packlab/metric.hpp"
+#include "packlab/render/style.hpp"
 #include "packlab/render/view3d.hpp"
 
 class QLabel;
+class vtkActor;
+class vtkRenderer;
 
 namespace packlab::gui {
 
@@ -23,6 +28,13 @@ public:
     // The particle under widget pixel (x, y) (y from the top), or -1; emits particle_picked.
     long pick_at(int x, int y);
     void set_info(const QString& text);
+    // The default view of the whole box (Reset).
+    void reset_view();
+    // Looks along +axis (sign > 0) or -axis at the whole box (the ±x/±y/±z buttons).
+    void view_along(int axis, int sign);
+    long picked() const { return m_picked; }  // the highlighted particle, or -1
+    // The picked particle's outline colour: in no palette or colour map.
+    static render::Rgb highlight_color() { return {1.0, 0.0, 1.0}; }
     VtkCanvas* canvas() const { return m_canvas; }
 
 signals:
@@ -32,11 +44,19 @@ protected:
     bool eventFilter(QObject* watched, QEvent* event) override;
 
 private:
+    void highlight(long index);
+    void add_triad(vtkRenderer* scene);
+    double fill_x() const;  // how much of the width the box may take (the colour bar takes the right)
+
     VtkCanvas* m_canvas;
     QLabel* m_info;
     const Frame* m_frame = nullptr;
     QPoint m_press;
     bool m_has_scene = false;
+    bool m_color_bar = false;
+    long m_picked = -1;
+    vtkSmartPointer<vtkActor> m_highlight;
+    double m_default_direction[3] = {0.0, 1.0, 0.0}, m_default_up[3] = {0.0, 0.0, 1.0};
 };
 
 }  // namespace packlab::gui

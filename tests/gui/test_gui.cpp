@@ -21,6 +21,10 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
+#include <QToolButton>
+#include <vtkCamera.h>
+#include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 
 #include <algorithm>
@@ -45,6 +49,8 @@
 #include "run_worker.hpp"
 #include "scene_panel.hpp"
 #include "slice_widget.hpp"
+#include "slice_overlay.hpp"
+#include "view3d_camera.hpp"
 #include "view3d_widget.hpp"
 #include "vtk_canvas.hpp"
 
@@ -132,6 +138,12 @@ Expected top_particle_pixel(const Frame& frame, const render::SliceOptions& o, c
     return {px, img.height() - 1 - py, frame.species[best->index]};
 }
 
+// Saves a screenshot for docs/gui.md in 256 colours, so that a view full of shaded spheres stays
+// a small file (< 100 kB) in the repository.
+bool save_docs_screenshot(const QImage& image, const QString& path) {
+    return image.convertToFormat(QImage::Format_Indexed8, Qt::ThresholdDither | Qt::AvoidDither).save(path, "PNG");
+}
+
 // Answers the next question box named `name` with `button` once it is up.
 void answer_question(const QString& name, QMessageBox::StandardButton button) {
     auto* timer = new QTimer;
@@ -210,7 +222,7 @@ private slots:
         QTest::qWait(50);
         const Frame& frame = w->current_document()->frame;
         auto check = [&](const QImage& img) {
-            const Expected e = top_particle_pixel(frame, w->slice()->geometry(), img);
+            const Expected e = top_particle_pixel(frame, w->slice()->drawn_geometry(), img);
             QVERIFY(e.x >= 0);
             QVERIFY2(same_hue(img.pixel(e.x, e.y), render::palette_color(e.species)),
                      qPrintable(QString("pixel %1,%2 is #%3, expected species %4's colour")
@@ -542,6 +554,124 @@ private slots:
                 QVERIFY2(text < header->sectionSize(c), qPrintable(QString("'%1' (%2 px) is cut in a %3 px column")
                                                                      .arg(item->text()).arg(text).arg(header->sectionSize(c))));
             }
+        }
+    }
+
+    // The slice view keeps the user's zoom when the slab moves; its scale bar stays in the view's
+    // corner at any zoom and spans, in the view's world coordinates, exactly the n d_S it names;
+    // the position reads in d_S and metres; the in-plane axes are named (u = normal + 1, v =
+    // normal + 2, as render::SlabParticle); Fit frames the box face again.
+    void slice_keeps_the_zoom_and_its_scale_bar() {
+        auto w = window_with(m_packing_a);
+        w->resize(1024, 768);
+        w->show_tab("Slice");
+        QTest::qWait(100);
+        auto* slice = w->slice();
+        auto renderer = [&] { return slice->canvas()->render_window()->GetRenderers()->GetFirstRenderer(); };
+        const double fitted = renderer()->GetActiveCamera()->GetParallelScale();
+        const QString unzoomed = slice->overlay().scale_text();
+        renderer()->GetActiveCamera()->Zoom(4.0);  // as four wheel turns do: a parallel camera's scale / 4
+        slice->canvas()->redraw();
+        slice->position_slider()->setValue(300);
+        QTest::qWait(50);
+        const double kept = renderer()->GetActiveCamera()->GetParallelScale();
+        QVERIFY2(std::abs(kept - fitted / 4.0) < 1e-9 * fitted, qPrintable(QString("scale %1, zoomed %2").arg(kept).arg(fitted / 4)));
+        const QImage img = slice->canvas()->snapshot();
+        const auto& bar = slice->overlay();
+        QVERIFY2(bar.scale_text() != unzoomed, qPrintable(bar.scale_text()));
+        // The bar's ends, from display pixels back to the world: n d_S apart.
+        const double n = bar.scale_text().section(' ', 0, 0).toDouble();
+        const double d_s = 2.0 * w->current_document()->frame.reference_radius;
+        double a[4], b[4];
+        renderer()->SetDisplayPoint(bar.bar_x0(), bar.bar_y(), 0.0);
+        renderer()->DisplayToWorld();
+        renderer()->GetWorldPoint(a);
+        renderer()->SetDisplayPoint(bar.bar_x1(), bar.bar_y(), 0.0);
+        renderer()->DisplayToWorld();
+        renderer()->GetWorldPoint(b);
+        const double world = std::abs(b[0] / b[3] - a[0] / a[3]);
+        QVERIFY2(n > 0 && std::abs(world - n * d_s) < 0.02 * n * d_s,
+                 qPrintable(QString("bar %1 m, says %2 d_S = %3 m").arg(world).arg(n).arg(n * d_s)));
+        // Drawn in the corner of the zoomed view, in the foreground colour, on its backing.
+        QVERIFY(bar.bar_x1() < img.width() / 2 && bar.bar_y() < img.height() / 4);
+        const QRgb mid = img.pixel((bar.bar_x0() + bar.bar_x1()) / 2, img.height() - 1 - bar.bar_y());
+        QVERIFY2(qGray(mid) < 80, qPrintable(QString("bar pixel #%1").arg(mid, 0, 16)));
+        const QRgb backing = img.pixel((bar.bar_x0() + bar.bar_x1()) / 2, img.height() - 1 - bar.bar_y() + 6);
+        QVERIFY2(qGray(backing) > 230, qPrintable(QString("backing pixel #%1").arg(backing, 0, 16)));
+        // 0.3 of the box edge in d_S and metres.
+        const Frame& f = w->current_document()->frame;
+        const QString at = slice->position_label()->text();
+        QVERIFY2(at.contains(QString("z = %1 d_S").arg(0.3 * f.box_edge / d_s, 0, 'f', 1)) &&
+                     at.contains(QString::fromStdString(render::format_length(0.3 * f.box_edge))),
+                 qPrintable(at));
+        QCOMPARE(bar.axis_labels(), (QStringList{"x", "y"}));
+        QVERIFY(save_docs_screenshot(w->grab().toImage(), QString(PACKLAB_BINARY_DIR) + "/gui-slice-1024.png"));
+        slice->axis_box()->setCurrentIndex(0);
+        QTest::qWait(50);
+        QCOMPARE(bar.axis_labels(), (QStringList{"y", "z"}));
+        QVERIFY(slice->position_label()->text().startsWith("x = "));
+        QTest::mouseClick(slice->findChild<QToolButton*>("slice_fit"), Qt::LeftButton);
+        QTest::qWait(50);
+        QVERIFY(std::abs(renderer()->GetActiveCamera()->GetParallelScale() - fitted) < 1e-9 * fitted);
+    }
+
+    // The 3D view's default camera shows the whole box (its 8 corners inside the canvas, left of
+    // the colour bar when there is one) at 1024x768, 1280x860 and 1600x1000; the axis buttons
+    // look along their axis at the whole box and Reset returns; the triad is drawn bottom left;
+    // a picked particle is outlined in the highlight colour where it is drawn.
+    void view3d_fits_the_box_and_outlines_the_pick() {
+        for (const QSize size : {QSize(1024, 768), QSize(1280, 860), QSize(1600, 1000)}) {
+            auto w = std::make_unique<MainWindow>();
+            w->resize(size);
+            w->show();
+            QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+            QVERIFY(w->open_path(QString::fromStdString(m_packing_a)));
+            w->show_tab("3D");
+            QTest::qWait(100);
+            auto* view = w->view3d();
+            // The scene's renderer (a recolouring makes a new one).
+            auto renderer = [&] { return view->canvas()->render_window()->GetRenderers()->GetFirstRenderer(); };
+            const double L = w->current_document()->frame.box_edge;
+            auto corners_inside = [&](double limit_x) {
+                view->canvas()->snapshot();  // renders at the current size
+                double x = 0, y = 0;
+                gui::box_extent_in_view(renderer(), L, x, y);
+                return x < limit_x && y < 1.0;
+            };
+            QVERIFY2(corners_inside(1.0), qPrintable(QString("a corner is cut at %1x%2").arg(size.width()).arg(size.height())));
+            double dop[3];
+            for (const char* button : {"view_+x", "view_-y", "view_+z"}) {
+                QTest::mouseClick(view->findChild<QToolButton*>(button), Qt::LeftButton);
+                QVERIFY2(corners_inside(1.0), button);
+                renderer()->GetActiveCamera()->GetDirectionOfProjection(dop);
+                const int axis = button[6] - 'x';
+                QVERIFY2(std::abs(dop[axis] - (button[5] == '+' ? 1.0 : -1.0)) < 1e-9, button);
+            }
+            QTest::mouseClick(view->findChild<QToolButton*>("view_reset"), Qt::LeftButton);
+            renderer()->GetActiveCamera()->GetDirectionOfProjection(dop);
+            QVERIFY2(std::abs(dop[2]) > 0.2 && std::abs(dop[0]) > 0.2, "Reset is not the default oblique view");
+            // Coloured by values, the box stays left of the colour bar (x < 0.68 in view units).
+            w->set_color_by("radius");
+            QTest::mouseClick(view->findChild<QToolButton*>("view_reset"), Qt::LeftButton);
+            QVERIFY2(corners_inside(0.68), "the box runs under the colour bar");
+            if (size.width() != 1024) continue;
+            w->set_color_by("species");
+            QTest::qWait(50);
+            // The triad: its x (red) and y (green) axes bottom left.
+            const QImage img = view->canvas()->snapshot();
+            const QImage corner = img.copy(0, img.height() - 90, 90, 90);
+            QVERIFY2(fraction_like(corner, {0.85, 0.1, 0.1}) > 0.002 && fraction_like(corner, {0.1, 0.7, 0.1}) > 0.002,
+                     "no triad in the bottom-left corner");
+            QVERIFY(fraction_like(img, gui::View3DWidget::highlight_color()) < 0.0001);
+            auto* canvas = view->canvas();
+            QTest::mouseClick(canvas, Qt::LeftButton, {}, QPoint(canvas->width() / 2, canvas->height() / 2));
+            QTRY_VERIFY(view->picked() >= 0);
+            QTest::qWait(50);
+            const QImage picked = view->canvas()->snapshot();
+            // The outline around the click (the picked sphere is under the canvas centre).
+            const QImage around = picked.copy(picked.width() / 2 - 60, picked.height() / 2 - 60, 120, 120);
+            QVERIFY2(fraction_like(around, gui::View3DWidget::highlight_color()) > 0.002, "the pick is not outlined");
+            QVERIFY(save_docs_screenshot(w->grab().toImage(), QString(PACKLAB_BINARY_DIR) + "/gui-3d-1024.png"));
         }
     }
 

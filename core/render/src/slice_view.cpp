@@ -398,9 +398,8 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
     const Margins m = margins(frame, o);
     if (!o.title.empty()) world_text(o.title, 0.5 * L, L + 0.5 * m.top * L, font + font / 4, 1, true);
     if (o.scale_bar) {
-        const double d_s = 2.0 * frame.reference_radius;
-        const double n = nice_below(0.25 * L / d_s);
-        const double len = n * d_s, vbar = -0.5 * m.bottom * L;
+        const ScaleBar sb = scale_bar_for(frame.reference_radius, L);
+        const double len = sb.length, vbar = -0.5 * m.bottom * L;
         vtkNew<vtkPoints> pts;
         vtkNew<vtkCellArray> polys;
         add_rect(pts, polys, 0.0, len, vbar - 0.006 * L, vbar + 0.006 * L, w_over);
@@ -408,7 +407,7 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
         data->SetPoints(pts);
         data->SetPolys(polys);
         renderer->AddActor(flat_actor(data, fg));
-        world_text(fmt::format("{} d_S = {}", format_number(n), format_length(len)), len + 0.03 * L, vbar, font, 0);
+        world_text(sb.text, len + 0.03 * L, vbar, font, 0);
     }
     if (!by_species && o.color_bar) {
         vtkNew<vtkScalarBarActor> bar;
@@ -466,6 +465,12 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
     cam->SetParallelScale(0.5 * (rect.v_max - rect.v_min));
     cam->SetClippingRange(dist - 2.0 * L, dist + 2.0 * L);
     return slab.size();
+}
+
+ScaleBar scale_bar_for(double reference_radius, double span) {
+    const double d_s = 2.0 * reference_radius;
+    const double n = nice_below(0.25 * span / d_s);
+    return {n, n * d_s, fmt::format("{} d_S = {}", format_number(n), format_length(n * d_s))};
 }
 
 std::vector<std::size_t> add_panel(vtkRenderWindow* window, const std::vector<PanelItem>& items) {

@@ -72,6 +72,16 @@ struct PanelItem {
 // and fills it with add_slice. Returns the number drawn per item. UserError for no items.
 std::vector<std::size_t> add_panel(vtkRenderWindow* window, const std::vector<PanelItem>& items);
 
+// The scale bar for a view `span` metres wide: the largest {1, 2, 5} x 10^k structural diameters
+// d_S = 2 `reference_radius` not above a quarter of the span, its length (m) and its text
+// ("5 d_S = 2.5 um"). The slice's own bar and the GUI's zoomable one both use it.
+struct ScaleBar {
+    double diameters;
+    double length;
+    std::string text;
+};
+ScaleBar scale_bar_for(double reference_radius, double span);
+
 // The SI text of a length in metres with a sensible unit: "2.5 um", "1.2 mm", "3 m" (3
 // significant digits at most).
 std::string format_length(double metres);

@@ -1,0 +1,129 @@
+#include "slice_overlay.hpp"
+
+#include <vtkActor2D.h>
+#include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkNew.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper2D.h>
+#include <vtkProperty2D.h>
+#include <vtkRenderer.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "packlab/render/slice_view.hpp"
+#include "packlab/render/style.hpp"
+
+namespace packlab::gui {
+
+namespace {
+constexpr int margin = 14;      // px from the view's bottom-left corner
+constexpr int axis_length = 36; // px, each in-plane axis arrow
+constexpr int font_size = 13;
+
+vtkSmartPointer<vtkActor2D> actor_of(vtkPolyData* data, const render::Rgb& color, float width) {
+    vtkNew<vtkPolyDataMapper2D> mapper;  // no transform coordinate: points are viewport pixels
+    mapper->SetInputData(data);
+    auto actor = vtkSmartPointer<vtkActor2D>::New();
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(color[0], color[1], color[2]);
+    actor->GetProperty()->SetLineWidth(width);
+    return actor;
+}
+
+vtkSmartPointer<vtkTextActor> label_of(const render::Rgb& color) {
+    auto t = vtkSmartPointer<vtkTextActor>::New();
+    t->GetTextProperty()->SetFontSize(font_size);
+    t->GetTextProperty()->SetColor(color[0], color[1], color[2]);
+    t->GetTextProperty()->SetVerticalJustificationToCentered();
+    t->GetPositionCoordinate()->SetCoordinateSystemToViewport();
+    return t;
+}
+}  // namespace
+
+SliceOverlay::~SliceOverlay() {
+    if (m_renderer && m_callback) m_renderer->RemoveObserver(m_tag);
+}
+
+void SliceOverlay::attach(vtkRenderer* renderer, double reference_radius, int axis) {
+    if (m_renderer && m_callback) m_renderer->RemoveObserver(m_tag);
+    m_renderer = renderer;
+    m_reference_radius = reference_radius;
+    const render::Rgb fg = render::foreground_color();
+    m_backing = vtkSmartPointer<vtkPolyData>::New();
+    m_lines = vtkSmartPointer<vtkPolyData>::New();
+    renderer->AddActor2D(actor_of(m_backing, {1.0, 1.0, 1.0}, 1.0f));
+    renderer->AddActor2D(actor_of(m_lines, fg, 3.0f));
+    m_bar_label = label_of(fg);
+    m_u_label = label_of(fg);
+    m_v_label = label_of(fg);
+    static const char* names[3] = {"x", "y", "z"};
+    m_axes = QStringList{names[(axis + 1) % 3], names[(axis + 2) % 3]};  // as render::SlabParticle's u, v
+    m_u_label->SetInput(names[(axis + 1) % 3]);
+    m_v_label->SetInput(names[(axis + 2) % 3]);
+    for (vtkTextActor* t : {m_bar_label.Get(), m_u_label.Get(), m_v_label.Get()}) renderer->AddActor2D(t);
+    m_callback = vtkSmartPointer<vtkCallbackCommand>::New();
+    m_callback->SetCallback(&SliceOverlay::before_render);
+    m_callback->SetClientData(this);
+    m_tag = renderer->AddObserver(vtkCommand::StartEvent, m_callback);
+    update();
+}
+
+void SliceOverlay::before_render(vtkObject*, unsigned long, void* self, void*) { static_cast<SliceOverlay*>(self)->update(); }
+
+void SliceOverlay::update() {
+    if (!m_renderer) return;
+    const int* size = m_renderer->GetSize();
+    const double scale = m_renderer->GetActiveCamera()->GetParallelScale();
+    if (size[0] <= 0 || size[1] <= 0 || !(scale > 0.0)) return;
+    // A parallel camera shows 2 x ParallelScale metres over the viewport's height.
+    const double px_per_m = size[1] / (2.0 * scale);
+    const render::ScaleBar bar = render::scale_bar_for(m_reference_radius, size[0] / px_per_m);
+    m_text = QString::fromStdString(bar.text);
+    m_x0 = margin + 6;
+    m_x1 = m_x0 + std::max(1, static_cast<int>(std::lround(bar.length * px_per_m)));
+    m_y = margin + 8;
+    m_bar_label->SetInput(bar.text.c_str());
+    m_bar_label->SetPosition(m_x1 + 8, m_y);
+    double box[4];
+    m_bar_label->GetBoundingBox(m_renderer, box);
+    const int text_width = static_cast<int>(box[1] - box[0]);
+    // The axes: u to the right, v up, from one corner above the bar.
+    const int ax = m_x0, ay = m_y + 20;
+    m_u_label->SetPosition(ax + axis_length + 5, ay);
+    m_v_label->SetPosition(ax - 3, ay + axis_length + 9);
+
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkCellArray> lines;
+    auto line = [&](double x0, double y0, double x1, double y1) {
+        const vtkIdType a = pts->InsertNextPoint(x0, y0, 0.0), b = pts->InsertNextPoint(x1, y1, 0.0);
+        const vtkIdType ids[2] = {a, b};
+        lines->InsertNextCell(2, ids);
+    };
+    line(m_x0, m_y, m_x1, m_y);
+    line(ax, ay, ax + axis_length, ay);
+    line(ax + axis_length - 6, ay - 4, ax + axis_length, ay);
+    line(ax + axis_length - 6, ay + 4, ax + axis_length, ay);
+    line(ax, ay, ax, ay + axis_length);
+    line(ax - 4, ay + axis_length - 6, ax, ay + axis_length);
+    line(ax + 4, ay + axis_length - 6, ax, ay + axis_length);
+    m_lines->SetPoints(pts);
+    m_lines->SetLines(lines);
+
+    vtkNew<vtkPoints> bpts;
+    vtkNew<vtkCellArray> polys;
+    const double x0 = margin - 6, y0 = margin - 6, x1 = std::max(m_x1 + 8 + text_width, ax + axis_length + 16) + 6,
+                 y1 = ay + axis_length + 20;
+    const vtkIdType ids[4] = {bpts->InsertNextPoint(x0, y0, 0), bpts->InsertNextPoint(x1, y0, 0),
+                              bpts->InsertNextPoint(x1, y1, 0), bpts->InsertNextPoint(x0, y1, 0)};
+    polys->InsertNextCell(4, ids);
+    m_backing->SetPoints(bpts);
+    m_backing->SetPolys(polys);
+}
+
+}  // namespace packlab::gui
