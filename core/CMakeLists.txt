@@ -2,6 +2,7 @@
 # no Qt. Shared: the executable and every plugin must use one copy of its code and statics.
 add_library(packlab_core SHARED
   src/state.cpp
+  src/cell_grid.cpp
   src/neighbor_list.cpp
   src/engine.cpp
   src/force_kernel.cpp

@@ -23,6 +23,8 @@ packlab_add_test(test_schema unit)
 packlab_add_test(test_contact physics)
 packlab_add_test(test_conservation physics)
 packlab_add_test(test_neighbor_list physics)
+# The cell list's pair and point queries against brute force (cell_grid.hpp).
+packlab_add_test(test_cell_grid unit)
 packlab_add_test(test_cli_errors cli)
 add_dependencies(test_cli_errors packlab)
 packlab_add_test(test_damping_and_threads physics)

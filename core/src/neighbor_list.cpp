@@ -1,6 +1,8 @@
 // Cell-list construction of the full Verlet list; deterministic for any thread count.
 #include "packlab/neighbor_list.hpp"
 
+#include "packlab/cell_grid.hpp"
+
 #include <algorithm>
 #include <omp.h>
 #include <cmath>
@@ -17,60 +19,13 @@ double largest_radius(const State& state) {
     return r;
 }
 
-struct CellGrid {
-    int n = 1;            // cells per edge
-    double inv_size = 0;  // cells per unit length
-    std::vector<std::int32_t> start;     // n^3 + 1
-    std::vector<std::int32_t> particles; // particle indices in cell order
-    std::vector<std::int32_t> cell_of;   // per particle
-    std::vector<std::int32_t> fill;      // scratch of the counting sort
-
-    CellGrid() = default;
-    CellGrid(const State& state, const PeriodicBox& box, double min_cell_size) { assign(state, box, min_cell_size); }
-
-    // (Re)build for `state`, reusing this grid's storage.
-    void assign(const State& state, const PeriodicBox& box, double min_cell_size) {
-        const double L = box.edge();
-        n = std::max(1, static_cast<int>(std::floor(L / min_cell_size)));
-        // Tiny particles in a big box would give more cells than particles: cap at ~2 per particle.
-        const double cap = std::cbrt(2.0 * static_cast<double>(std::max<std::size_t>(state.size(), 1)));
-        n = std::max(1, std::min(n, static_cast<int>(std::ceil(cap))));
-        inv_size = n / L;
-        const std::size_t N = state.size();
-        const std::size_t ncell = static_cast<std::size_t>(n) * n * n;
-        cell_of.resize(N);
-        start.assign(ncell + 1, 0);
-        for (std::size_t i = 0; i < N; ++i) {
-            const std::int32_t c = cell_index(coord(state.x[i]), coord(state.y[i]), coord(state.z[i]));
-            cell_of[i] = c;
-            ++start[c + 1];
-        }
-        for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
-        particles.resize(N);
-        fill.assign(start.begin(), start.end() - 1);
-        for (std::size_t i = 0; i < N; ++i) particles[fill[cell_of[i]]++] = static_cast<std::int32_t>(i);
-    }
-
-    int coord(double v) const {
-        int c = static_cast<int>(v * inv_size);
-        return std::clamp(c, 0, n - 1);
-    }
-    std::int32_t cell_index(int cx, int cy, int cz) const { return (cz * n + cy) * n + cx; }
-
-    // The distinct cells within one cell of c (27, fewer when n < 3 makes images coincide).
-    std::vector<std::int32_t> around(std::int32_t c) const {
-        const int cx = c % n, cy = (c / n) % n, cz = c / (n * n);
-        std::vector<std::int32_t> out;
-        out.reserve(27);
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx)
-                    out.push_back(cell_index((cx + dx + n) % n, (cy + dy + n) % n, (cz + dz + n) % n));
-        std::sort(out.begin(), out.end());
-        out.erase(std::unique(out.begin(), out.end()), out.end());
-        return out;
-    }
-};
+// The engine's cells: at least the largest contact distance plus skin wide, and at most about 2
+// per particle (tiny particles in a big box would give more cells than particles).
+void assign_cells(CellGrid& grid, const State& state, const PeriodicBox& box, double min_cell_size) {
+    const double cap = std::cbrt(2.0 * static_cast<double>(std::max<std::size_t>(state.size(), 1)));
+    grid.assign(box, state.size(), state.x.data(), state.y.data(), state.z.data(), min_cell_size,
+                static_cast<int>(std::ceil(cap)));
+}
 
 // What the distance test reads, in cell order: each cell's candidates are one contiguous run,
 // and so is a row of three cells along x.
@@ -92,7 +47,8 @@ BuildScratch& build_scratch() {
 }  // namespace
 
 std::vector<std::int32_t> spatial_order(const State& state, const PeriodicBox& box, double cell_size) {
-    CellGrid grid(state, box, cell_size);
+    CellGrid grid;
+    assign_cells(grid, state, box, cell_size);
     return grid.particles;
 }
 
@@ -105,7 +61,7 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
                                     " is not larger than twice the largest contact distance plus skin (" +
                                     std::to_string(2.0 * cutoff_max) + ", reduced units)");
     BuildScratch& scratch = build_scratch();
-    scratch.grid.assign(state, box, cutoff_max);
+    assign_cells(scratch.grid, state, box, cutoff_max);
     const CellGrid& grid = scratch.grid;
     const int n = grid.n;
     const std::int32_t ncell = n * n * n;

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "../../plugins/metrics/pore_size/erfc_fit.hpp"
-#include "../../plugins/metrics/pore_size/nearest_surface.hpp"
+#include "packlab/nearest_surface.hpp"
 #include "packlab/box.hpp"
 #include "packlab/error.hpp"
 #include "packlab/metric.hpp"
@@ -24,7 +24,7 @@
 #include "../common/plugin_registry.hpp"
 
 using namespace packlab;
-using packlab::metrics::NearestSurface;
+using packlab::NearestSurface;
 
 namespace {
 

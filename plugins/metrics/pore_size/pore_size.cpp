@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "erfc_fit.hpp"
-#include "nearest_surface.hpp"
+#include "packlab/nearest_surface.hpp"
 #include "packlab/error.hpp"
 #include "packlab/plugin.hpp"
 #include "packlab/random.hpp"

@@ -1,17 +1,20 @@
 // Exact distance from a point to the nearest sphere surface in a periodic box (overlapping and
-// unequal spheres allowed): a cell list searched shell by shell until the answer is proven minimal.
+// unequal spheres allowed): the cell list (cell_grid.hpp) searched shell by shell until the answer
+// is proven minimal. What the pore-size metric samples; part of the plugin SDK. Construction is
+// O(N); a query is O(spheres per cell) for typical packings (O(N) in the worst case, when the
+// point is far from every surface). `distance` is const: threads may query one instance at once.
 #pragma once
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <numeric>
 #include <stdexcept>
 #include <vector>
 
 #include "packlab/box.hpp"
+#include "packlab/cell_grid.hpp"
 
-namespace packlab::metrics {
+namespace packlab {
 
 // Signed surface distance of point p to sphere j: s_j(p) = |p - x_j| - r_j, with |.| the
 // minimum-image distance, so s_j is the distance to the nearest periodic image of sphere j. The
@@ -60,24 +63,24 @@ public:
         // per cell on average) so that the cell count neither explodes nor collapses.
         const double spacing = n_small ? std::cbrt(m_box.volume() / static_cast<double>(n_small)) : edge;
         const double target = std::clamp(2.0 * m_r_max, spacing, 2.0 * spacing);
-        m_cells = std::max(1, static_cast<int>(std::floor(edge / target)));
-        m_cell_edge = edge / m_cells;
-        m_inv_cell_edge = m_cells / edge;
-
-        // Counting sort of the small spheres by cell, stored contiguously for the scan.
-        const std::size_t n_cells = static_cast<std::size_t>(m_cells) * m_cells * m_cells;
-        m_start.assign(n_cells + 1, 0);
-        std::vector<std::uint32_t> cell_of(n, 0);
-        for (std::size_t i = 0; i < n; ++i) {
-            if (is_large[i]) continue;
-            cell_of[i] = static_cast<std::uint32_t>(cell_index(cell_coord(x[i]), cell_coord(y[i]), cell_coord(z[i])));
-            ++m_start[cell_of[i] + 1];
-        }
-        std::partial_sum(m_start.begin(), m_start.end(), m_start.begin());
-        m_spheres.resize(n_small);
-        std::vector<std::uint32_t> fill(m_start.begin(), m_start.end() - 1);
+        // The small spheres binned, then stored contiguously in cell order for the scan.
+        std::vector<double> sx, sy, sz;
+        std::vector<std::size_t> small;
         for (std::size_t i = 0; i < n; ++i)
-            if (!is_large[i]) m_spheres[fill[cell_of[i]]++] = {x[i], y[i], z[i], radius[i]};
+            if (!is_large[i]) {
+                small.push_back(i);
+                sx.push_back(x[i]);
+                sy.push_back(y[i]);
+                sz.push_back(z[i]);
+            }
+        m_grid.assign(m_box, n_small, sx.data(), sy.data(), sz.data(), target, 1 << 20);
+        m_cells = m_grid.n;
+        m_cell_edge = edge / m_cells;
+        m_spheres.resize(n_small);
+        for (std::size_t k = 0; k < n_small; ++k) {
+            const std::size_t i = small[static_cast<std::size_t>(m_grid.particles[k])];
+            m_spheres[k] = {x[i], y[i], z[i], radius[i]};
+        }
     }
 
     // min_j (|p - x_j| - r_j) over every sphere, exactly. With stop_inside, returns as soon as a
@@ -88,7 +91,7 @@ public:
         for (const Sphere& s : m_large) best = std::min(best, surface_distance(s, px, py, pz));
         if (stop_inside && best < 0.0) return best;
 
-        const int cx = cell_coord(px), cy = cell_coord(py), cz = cell_coord(pz);
+        const int cx = m_grid.coord(px), cy = m_grid.coord(py), cz = m_grid.coord(pz);
         auto face = [&](double p, int c) {
             const double lo = p - c * m_cell_edge, hi = (c + 1) * m_cell_edge - p;
             return std::max(0.0, std::min(lo, hi));
@@ -109,8 +112,8 @@ public:
                     const bool face_xy = (dx == -s || dx == s || dy == -s || dy == s);
                     const int step = face_xy ? 1 : 2 * s;  // inner columns: only their two end cells
                     for (int dz = -s; dz <= s; dz += step) {
-                        const std::size_t c = cell_index(ix, iy, wrap_cell(cz + dz));
-                        for (std::uint32_t k = m_start[c]; k < m_start[c + 1]; ++k)
+                        const std::int32_t c = m_grid.cell_index(ix, iy, wrap_cell(cz + dz));
+                        for (std::int32_t k = m_grid.start[c]; k < m_grid.start[c + 1]; ++k)
                             best = std::min(best, surface_distance(m_spheres[k], px, py, pz));
                     }
                 }
@@ -140,19 +143,15 @@ private:
         const double dx = m_box.image(px - s.x), dy = m_box.image(py - s.y), dz = m_box.image(pz - s.z);
         return std::sqrt(dx * dx + dy * dy + dz * dz) - s.r;
     }
-    int cell_coord(double v) const { return std::min(m_cells - 1, std::max(0, static_cast<int>(v * m_inv_cell_edge))); }
     int wrap_cell(int c) const { return c < 0 ? c + m_cells : (c >= m_cells ? c - m_cells : c); }
-    std::size_t cell_index(int ix, int iy, int iz) const {
-        return (static_cast<std::size_t>(ix) * m_cells + iy) * m_cells + iz;
-    }
 
     PeriodicBox m_box;
+    CellGrid m_grid;
     int m_cells = 1;
-    double m_cell_edge = 0.0, m_inv_cell_edge = 0.0;
+    double m_cell_edge = 0.0;
     double m_r_max = 0.0;
-    std::vector<std::uint32_t> m_start;
     std::vector<Sphere> m_spheres;
     std::vector<Sphere> m_large;
 };
 
-}  // namespace packlab::metrics
+}  // namespace packlab
