@@ -23,7 +23,11 @@
 #include <QTimer>
 #include <QToolButton>
 #include <vtkCamera.h>
+#include <vtkActor2DCollection.h>
+#include <vtkDoubleArray.h>
+#include <vtkLookupTable.h>
 #include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
 #include <vtkRendererCollection.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 
@@ -836,6 +840,60 @@ private slots:
             const double f = fraction_like(particles, c);
             QVERIFY2(f > 0.002, qPrintable(QString("contact number %1: colour share %2").arg(z).arg(f)));
         }
+    }
+
+    // Contact numbers are integers: the colour bar has one colour per value from the lowest to the
+    // highest (each the particles' colour for that value) and integer labels; a packing of one
+    // radius coloured by radius gets one colour and one label, its radius, instead of five labels
+    // that differ in their last digit.
+    void colour_bar_fits_integer_and_single_values() {
+        Packing p = two_species_packing(300, 300, 11);
+        for (auto& q : p.particles)
+            if (q.species == 0) q.radius *= 1.25;
+        auto w = window_with(write_packing_file(m_dir, "touching_bar.packing", p));
+        w->show_tab("3D");
+        w->set_color_by("coordination");
+        QTest::qWait(50);
+        auto bar_of = [&]() -> vtkScalarBarActor* {
+            vtkRenderer* r = w->view3d()->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
+            vtkActor2DCollection* actors = r->GetActors2D();
+            actors->InitTraversal();
+            while (vtkActor2D* a = actors->GetNextActor2D())
+                if (auto* b = vtkScalarBarActor::SafeDownCast(a)) return b;
+            return nullptr;
+        };
+        const auto& cn = w->current_document()->values.at("coordination");
+        const double lo = *std::min_element(cn.begin(), cn.end()), hi = *std::max_element(cn.begin(), cn.end());
+        QVERIFY(hi - lo >= 3);
+        vtkScalarBarActor* bar = bar_of();
+        QVERIFY(bar);
+        auto* lut = vtkLookupTable::SafeDownCast(bar->GetLookupTable());
+        QVERIFY(lut);
+        const int n = static_cast<int>(hi - lo) + 1;
+        QCOMPARE(lut->GetNumberOfTableValues(), vtkIdType(n));
+        for (int k = 0; k < n; ++k) {
+            double rgba[4];
+            lut->GetTableValue(k, rgba);
+            // As the particles of CN lo + k are coloured; the table keeps 8 bits per channel.
+            const render::Rgb c = render::colormap_color("viridis", k / double(n - 1));
+            QVERIFY2(std::abs(rgba[0] - c[0]) + std::abs(rgba[1] - c[1]) + std::abs(rgba[2] - c[2]) < 3.0 / 255, qPrintable(QString::number(k)));
+        }
+        QVERIFY(bar->GetUseCustomLabels());
+        vtkDoubleArray* labels = bar->GetCustomLabels();
+        QVERIFY(labels && labels->GetNumberOfTuples() >= 2);
+        QCOMPARE(labels->GetValue(0), lo);
+        for (vtkIdType k = 0; k < labels->GetNumberOfTuples(); ++k)
+            QVERIFY(labels->GetValue(k) == std::round(labels->GetValue(k)) && labels->GetValue(k) <= hi);
+
+        QVERIFY(w->open_path(QString::fromStdString(write_packing_file(m_dir, "one_radius.packing", two_species_packing(300, 0, 7)))));
+        w->set_color_by("radius");
+        QTest::qWait(50);
+        bar = bar_of();
+        QVERIFY(bar);
+        QCOMPARE(vtkLookupTable::SafeDownCast(bar->GetLookupTable())->GetNumberOfTableValues(), vtkIdType(1));
+        QVERIFY(bar->GetUseCustomLabels());
+        QCOMPARE(bar->GetCustomLabels()->GetNumberOfTuples(), vtkIdType(1));
+        QCOMPARE(bar->GetCustomLabels()->GetValue(0), w->current_document()->values.at("radius").front());
     }
 
     // A metric plugin on PACKLAB_PLUGIN_PATH shows up and computes, with no change to the GUI.

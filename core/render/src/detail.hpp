@@ -14,6 +14,7 @@ class vtkFloatArray;
 class vtkPoints;
 class vtkRenderer;
 class vtkLookupTable;
+class vtkScalarBarActor;
 class vtkTextProperty;
 class vtkUnsignedCharArray;
 
@@ -29,6 +30,12 @@ Rgb particle_color(const Frame& frame, std::size_t i, const std::string& color_b
                    const std::string& colormap, double lo, double hi);
 // 256-entry lookup table of a colour map over [lo, hi].
 vtkSmartPointer<vtkLookupTable> make_lut(const std::string& colormap, double lo, double hi);
+// The colour bar's map and labels for `values` over [lo, hi] (value_range's): integer values
+// spanning at most 20 get one colour per value, each labelled (contacts); a single value (all
+// particles alike, e.g. monodisperse radii) gets one colour and one label; anything else the
+// continuous map with 5 labels.
+void set_color_bar_scale(vtkScalarBarActor* bar, const std::string& colormap, const std::vector<double>& values,
+                         double lo, double hi);
 // The distinct species present, ascending.
 std::vector<int> species_present(const Frame& frame);
 std::string species_name(const Frame& frame, int s);

@@ -11,6 +11,7 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCoordinate.h>
+#include <vtkDoubleArray.h>
 #include <vtkFloatArray.h>
 #include <vtkLookupTable.h>
 #include <vtkNew.h>
@@ -75,6 +76,53 @@ vtkSmartPointer<vtkLookupTable> make_lut(const std::string& colormap, double lo,
         lut->SetTableValue(k, c[0], c[1], c[2], 1.0);
     }
     return lut;
+}
+
+void set_color_bar_scale(vtkScalarBarActor* bar, const std::string& colormap, const std::vector<double>& values,
+                         double lo, double hi) {
+    bool integers = true, single = true;
+    double first = NAN;
+    for (double v : values) {
+        if (!std::isfinite(v)) continue;
+        integers = integers && v == std::round(v);
+        if (std::isnan(first)) first = v;
+        single = single && v == first;
+    }
+    vtkNew<vtkDoubleArray> labels;
+    if (!std::isnan(first) && single) {
+        // One value: one colour (the map's middle, where particle_color puts it) and its label,
+        // not five labels that differ in the last digit of value_range's padding.
+        auto lut = vtkSmartPointer<vtkLookupTable>::New();
+        lut->SetNumberOfTableValues(1);
+        lut->SetTableRange(lo, hi);
+        const Rgb c = colormap_color(colormap, 0.5);
+        lut->SetTableValue(0, c[0], c[1], c[2], 1.0);
+        bar->SetLookupTable(lut);
+        labels->InsertNextValue(first);
+        bar->SetLabelFormat("%-#6.3g");
+    } else if (!std::isnan(first) && integers && hi - lo >= 1.0 && hi - lo <= 20.0) {
+        // One colour per integer, centred on it: particle_color's (v - lo) / (hi - lo) at v = lo + k
+        // is the table's k / (n - 1), so the bar and the particles agree.
+        const int n = static_cast<int>(std::lround(hi - lo)) + 1;
+        auto lut = vtkSmartPointer<vtkLookupTable>::New();
+        lut->SetNumberOfTableValues(n);
+        lut->SetTableRange(lo - 0.5, hi + 0.5);
+        for (int k = 0; k < n; ++k) {
+            const Rgb c = colormap_color(colormap, k / double(n - 1));
+            lut->SetTableValue(k, c[0], c[1], c[2], 1.0);
+        }
+        bar->SetLookupTable(lut);
+        const int every = n > 11 ? 2 : 1;
+        for (int k = 0; k < n; k += every) labels->InsertNextValue(lo + k);
+        bar->SetLabelFormat("%.0f");
+    } else {
+        bar->SetLookupTable(make_lut(colormap, lo, hi));
+        bar->SetNumberOfLabels(5);
+        bar->SetLabelFormat("%-#6.3g");
+        return;
+    }
+    bar->SetUseCustomLabels(true);
+    bar->SetCustomLabels(labels);
 }
 
 std::vector<int> species_present(const Frame& frame) {
@@ -411,14 +459,12 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
     }
     if (!by_species && o.color_bar) {
         vtkNew<vtkScalarBarActor> bar;
-        bar->SetLookupTable(detail::make_lut(o.colormap, lo, hi));
+        detail::set_color_bar_scale(bar, o.colormap, o.values, lo, hi);
         bar->SetTitle(o.color_by.c_str());
-        bar->SetNumberOfLabels(5);
         bar->SetOrientationToVertical();
         bar->UnconstrainedFontSizeOn();
         detail::style_text(bar->GetTitleTextProperty(), font);
         detail::style_text(bar->GetLabelTextProperty(), font * 4 / 5);
-        bar->SetLabelFormat("%-#6.3g");
         const double du = rect.u_max - rect.u_min, dv = rect.v_max - rect.v_min;
         bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
         bar->GetPositionCoordinate()->SetValue((L * 1.05 - rect.u_min) / du, (0.0 - rect.v_min) / dv);

@@ -108,13 +108,11 @@ std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOp
     }
     if (!by_species && o.color_bar) {
         vtkNew<vtkScalarBarActor> bar;
-        bar->SetLookupTable(detail::make_lut(o.colormap, lo, hi));
+        detail::set_color_bar_scale(bar, o.colormap, o.values, lo, hi);
         bar->SetTitle(o.color_by.c_str());
-        bar->SetNumberOfLabels(5);
         bar->UnconstrainedFontSizeOn();
         detail::style_text(bar->GetTitleTextProperty(), font);
         detail::style_text(bar->GetLabelTextProperty(), font * 4 / 5);
-        bar->SetLabelFormat("%-#6.3g");
         bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
         bar->GetPositionCoordinate()->SetValue(0.84, 0.1);
         bar->SetPosition2(0.14, 0.8);
