@@ -21,12 +21,6 @@
 
 namespace packlab::gui {
 
-namespace {
-// The series every metric plugin here reports, offered before any result exists.
-const char* const known_series[] = {"pore_size/exclusion_probability", "density_fluctuation/fluctuations",
-                                    "voronoi/histogram", "coordination/distribution"};
-}  // namespace
-
 CompareView::CompareView(const Registry& registry, QWidget* parent) : QWidget(parent), m_registry(registry) {
     auto* outer = new QHBoxLayout(this);
     auto* side = new QVBoxLayout;
@@ -38,10 +32,10 @@ CompareView::CompareView(const Registry& registry, QWidget* parent) : QWidget(pa
     m_series = new QComboBox(this);
     m_series->setObjectName("compare_series");
     m_series->setEditable(false);
-    for (const char* s : known_series) {
-        const std::string metric = std::string(s).substr(0, std::string(s).find('/'));
-        if (registry.find(ComponentKind::metric, metric)) m_series->addItem(s);
-    }
+    // Before any result exists a metric's series are not known: a bare metric name compares its
+    // headline series (render::headline_series), computed on demand.
+    for (const ComponentInfo* c : registry.components())
+        if (c->kind == ComponentKind::metric) m_series->addItem(QString::fromStdString(c->name));
     side->addWidget(m_series);
     auto* go = new QPushButton(tr("Compare"), this);
     go->setObjectName("compare_button");
@@ -100,11 +94,12 @@ bool CompareView::compare(const QString& metric_series) {
         return false;
     }
     const QStringList parts = metric_series.split('/');
-    if (parts.size() != 2) {
-        m_message->setText(tr("Choose a series (metric/series)."));
+    if (parts.size() > 2 || parts[0].isEmpty()) {
+        m_message->setText(tr("Choose a series (metric/series, or a metric for its headline series)."));
         return false;
     }
-    const std::string metric = parts[0].toStdString(), series = parts[1].toStdString();
+    const std::string metric = parts[0].toStdString();
+    std::string series = parts.size() == 2 ? parts[1].toStdString() : "";
     QApplication::setOverrideCursor(Qt::WaitCursor);
     try {
         // Slices with one slab for all, one panel each.
@@ -129,6 +124,7 @@ bool CompareView::compare(const QString& metric_series) {
             if (metric == "vem") {
                 // The VEM history of run folders (read from history.csv), not a metric.
                 if (!d->history) throw UserError(fmt::format("{} has no VEM history (open a VEM run folder)", d->label));
+                if (series.empty()) series = render::headline_series(*d->history);
                 if (curves.empty()) options = render::chart_options_for_series(*d->history, series);
                 for (auto& c : render::curves_for_series(*d->history, series, d->label, color)) curves.push_back(std::move(c));
                 ++color;
@@ -138,11 +134,12 @@ bool CompareView::compare(const QString& metric_series) {
                 d->set_result(compute_metric(m_registry, metric,
                                              default_metric_requests(m_registry, {metric}).front().params, d->frame));
             const Result& r = *d->result(metric);
+            if (series.empty()) series = render::headline_series(r);
             if (curves.empty()) options = render::chart_options_for_series(r, series);
             for (auto& c : render::curves_for_series(r, series, d->label, color)) curves.push_back(std::move(c));
             ++color;
         }
-        options.title = fmt::format("{} of {} packings", metric_series.toStdString(), docs.size());
+        options.title = fmt::format("{}/{} of {} packings", metric, series, docs.size());
         m_chart->show_curves(curves, options);
         m_message->setText(tr("%1 packings compared.").arg(docs.size()));
     } catch (const std::exception& e) {

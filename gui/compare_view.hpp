@@ -27,7 +27,8 @@ public:
     void set_checked(const std::vector<int>& indices);
     // Slab geometry and colouring for the panels (taken from the slice view).
     void set_slice_options(const render::SliceOptions& options);
-    // Draws the panels and the overlaid curves of "metric/series"; a packing without that metric's
+    // Draws the panels and the overlaid curves of "metric/series" (or "metric": its headline
+    // series, render::headline_series); a packing without that metric's
     // result gets it computed with default parameters first. Message under the views on failure.
     bool compare(const QString& metric_series);
     VtkCanvas* panels() const { return m_panels; }

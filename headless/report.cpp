@@ -36,22 +36,6 @@ std::string html_escape(const std::string& text) {
     return out;
 }
 
-std::string report_series(const Result& result) {
-    static const std::vector<std::pair<std::string, std::string>> known = {
-        {"pore_size", "exclusion_probability"},
-        {"density_fluctuation", "fluctuations"},
-        {"voronoi", "histogram"},
-        {"coordination", "distribution"},
-    };
-    for (const auto& [metric, series] : known)
-        if (result.metric == metric) {
-            for (const auto& s : result.series)
-                if (s.name == series) return series;
-            return "";
-        }
-    return result.series.empty() ? std::string() : result.series.front().name;
-}
-
 std::string html_page_head(const std::string& title) {
     return fmt::format("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n",
                        html_escape(title)) +
@@ -198,7 +182,7 @@ std::vector<std::string> write_run_report(const ReportInput& in, std::ostream& l
                 [&](const std::string& png) { render_slice_png(frame, r, png); });
     }
     for (const auto& result : in.results) {
-        const std::string series = report_series(result);
+        const std::string series = render::headline_series(result);
         if (series.empty()) continue;
         attempt({fmt::format("{}_{}.png", result.metric, series), fmt::format("{}: {}", result.metric, series), ""},
                 [&](const std::string& png) {

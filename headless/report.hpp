@@ -22,12 +22,8 @@ struct ReportInput {
     int chart_width = 800, chart_height = 600;
 };
 
-// The one series of each known metric that the report plots ("" when the metric has none):
-// pore_size/exclusion_probability, density_fluctuation/fluctuations, voronoi/histogram,
-// coordination/distribution; an unknown metric: its first series.
-std::string report_series(const Result& result);
-
-// Writes OUT/slice.png (when the run made a non-empty packing), OUT/<metric>_<series>.png per metric, OUT/vem_history.png when
+// Writes OUT/slice.png (when the run made a non-empty packing), OUT/<metric>_<series>.png per metric (its
+// headline series, render::headline_series), OUT/vem_history.png when
 // OUT/history.csv exists, and OUT/index.html (last, atomically). Every image is attempted; the page
 // notes any that failed. Returns the files written. Throws (UserError or another std::exception)
 // after writing what it could when any image failed; the caller's data outputs stay untouched.

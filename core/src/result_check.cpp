@@ -1,6 +1,7 @@
 // The Result checks of the metric boundary (see result_check.hpp).
 #include "packlab/result_check.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <set>
@@ -23,7 +24,7 @@ void check_result(Result& result, const ComponentInfo& metric) {
                                       "registered under", who, result.metric));
     std::set<std::string> names;
     for (const auto& s : result.scalars) {
-        if (s.name == "fits" || s.name == "warnings")
+        if (s.name == "fits" || s.name == "warnings" || s.name == "series")
             throw PluginError(fmt::format("{}: scalar name '{}' is results.json's own key; rename the scalar", who,
                                           s.name));
         if (!names.insert(s.name).second)
@@ -39,6 +40,20 @@ void check_result(Result& result, const ComponentInfo& metric) {
             throw PluginError(fmt::format("{}: series name '{}' cannot name a file (empty, or with '/')", who, s.name));
         if (!series_names.insert(s.name).second)
             throw PluginError(fmt::format("{}: two series named '{}'", who, s.name));
+        // A hint naming a column the series does not have would draw nothing, silently.
+        const auto has_column = [&](const std::string& c) {
+            return std::find(s.columns.begin(), s.columns.end(), c) != s.columns.end();
+        };
+        std::vector<std::string> hinted;  // x and error may be "" (the defaults); a y column may not
+        if (!s.plot.x.empty()) hinted.push_back(s.plot.x);
+        for (const auto& l : s.plot.y) {
+            hinted.push_back(l.column);
+            if (!l.error.empty()) hinted.push_back(l.error);
+        }
+        for (const auto& c : hinted)
+            if (!has_column(c))
+                throw PluginError(fmt::format("{}: series '{}' plot hint names column '{}', which the series does not "
+                                              "have (columns: {})", who, s.name, c, fmt::join(s.columns, ", ")));
         for (std::size_t k = 0; k < s.rows.size(); ++k)
             if (s.rows[k].size() != s.columns.size())
                 throw PluginError(fmt::format("{}: series '{}' row {} has {} values for its {} columns", who, s.name,

@@ -255,7 +255,7 @@ std::map<std::string, double> run_scalars(const std::string& run_dir) {
         for (const auto& [metric, body] : results.items()) {
             if (metric == "provenance" || !body.is_object()) continue;
             for (const auto& [name, scalar] : body.items())
-                if (scalar.is_object() && scalar.contains("value") && scalar["value"].is_number())
+                if (name != "fits" && name != "series" && scalar.is_object() && scalar.contains("value") && scalar["value"].is_number())
                     out[metric + "." + name] = scalar["value"].get<double>();
         }
     }

@@ -773,6 +773,20 @@ private slots:
         QVERIFY(fraction_like(right, render::palette_color(0)) > 0.01);
     }
 
+    // Before any result exists the series box offers each loaded metric by name, which compares
+    // its headline series (render::headline_series).
+    void compares_a_metric_by_name_before_it_has_results() {
+        auto w = window_with(m_packing_a);
+        QVERIFY(w->open_path(QString::fromStdString(m_packing_b)));
+        w->show_tab("Compare");
+        QVERIFY(w->compare()->series_box()->findText("coordination") >= 0);
+        w->compare()->set_checked({0, 1});
+        QVERIFY(w->compare()->compare("coordination"));
+        QTest::qWait(50);
+        const QImage chart = w->compare()->chart()->canvas()->snapshot();
+        QVERIFY2(fraction_like(chart, render::palette_color(1)) > 0.0003, "second packing's curve missing");
+    }
+
     // Run folders compare by their VEM histories too: CN and overlap per stage of each, overlaid.
     void compares_vem_histories_of_run_folders() {
         const Packing p = two_species_packing(100, 0, 31);

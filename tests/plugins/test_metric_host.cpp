@@ -62,6 +62,7 @@ TEST_F(MetricHost, EachBrokenMetricIsOneLineNamingItsPluginWithTheDocumentedExit
         {"test_impostor", 5, "returned a Result named 'test_count'"},
         {"test_ragged", 5, "series 'radii' row 8 has 1 values for its 2 columns"},
         {"test_nan", 3, "scalar 'ratio' is NaN"},
+        {"test_bad_hint", 5, "series 'radii' plot hint names column 'radius', which the series does not have"},
     };
     for (const Fault& f : faults) {
         EXPECT_EQ(analyze(std::string("--metric ") + f.metric), f.exit_code) << f.metric << ": " << err();

@@ -278,6 +278,97 @@ TEST(RenderCli, PlotOfAKnownSeriesHasCurvePixelsAndTheAskedSize) {
     EXPECT_EQ(slurp(dir / "two.png"), slurp(dir / "two_again.png"));
 }
 
+// Plot hints (ResultSeries::plot) through results.json and `packlab render plot`. A third-party
+// metric "probe" with two series, written twice: by packlab's own writer with hints, and as a
+// results.json from before the hints (no "series" key) over the same CSVs.
+//   decades: y = 10^-(x-1) for x = 1..6, hint log_y. On a log axis the six markers are evenly
+//     spaced, 1 decade (~1/6 of the plot height) apart: six separate bands of rows in the
+//     curve's colour. On a linear axis y = 0.01 .. 1e-5 all lie within 1 % of the height of 0,
+//     under one marker: the points at 1, 0.1 and the pile, three bands.
+//   spread: y = 0, 0.5, 1 with a column "spread" (not named like an error column), hint
+//     error = "spread": a bar of -+0.4 on the middle point spans 0.8 / 1.08 of the plot height
+//     (padded_range), the longest vertical run of the colour. Without the hint "spread" is just
+//     another column of points: no run longer than a marker.
+// The legend's sample marker may add one band to either count.
+namespace {
+
+void write_probe_results(const fs::path& dir, bool hints) {
+    packlab::Result r;
+    r.metric = "probe";
+    r.scalars.push_back({"n", 6.0, 0.0, "1", "rows"});
+    packlab::ResultSeries decades;
+    decades.name = "decades";
+    decades.columns = {"x", "y"};
+    for (int k = 0; k < 6; ++k) decades.rows.push_back({1.0 + k, std::pow(10.0, -k)});
+    decades.plot.log_y = true;
+    decades.plot.title = "decades";
+    packlab::ResultSeries spread;
+    spread.name = "spread";
+    spread.columns = {"x", "y", "spread"};
+    spread.rows = {{0, 0, 0}, {0.5, 0.5, 0.4}, {1, 1, 0}};
+    spread.plot.y = {{"y", "", true, false, false, "spread"}};
+    r.series = {decades, spread};
+    packlab::write_results(dir.string(), {r});
+    if (!hints)  // the format before plot hints: scalars, fits and warnings only
+        std::ofstream(dir / "results.json", std::ios::trunc)
+            << "{\n  \"probe\": {\n    \"n\": {\"value\": 6, \"error\": 0, \"unit\": \"1\"},\n    \"fits\": {},\n"
+               "    \"warnings\": []\n  }\n}\n";
+}
+
+// Separate bands of image rows holding pixels of `colour`.
+int row_bands(const Image& img, const std::array<int, 3>& colour) {
+    int bands = 0;
+    bool in_band = false;
+    for (int y = 0; y < img.height; ++y) {
+        bool has = false;
+        for (int x = 0; x < img.width && !has; ++x) has = distance(img.at(x, y), colour) <= 30;
+        if (has && !in_band) ++bands;
+        in_band = has;
+    }
+    return bands;
+}
+
+// The longest vertical run of pixels of `colour` in any column.
+int longest_vertical_run(const Image& img, const std::array<int, 3>& colour) {
+    int best = 0;
+    for (int x = 0; x < img.width; ++x)
+        for (int y = 0, run = 0; y < img.height; ++y) {
+            run = distance(img.at(x, y), colour) <= 40 ? run + 1 : 0;
+            best = std::max(best, run);
+        }
+    return best;
+}
+
+}  // namespace
+
+TEST(RenderCli, PlotHintsOfASeriesChangeTheDrawingAndOldResultsDrawGenerically) {
+    const fs::path dir = fresh("plot_hints");
+    const auto c0 = to255(packlab::render::palette_color(0));
+    const auto plot = [&](const std::string& which, const std::string& series) {
+        const fs::path png = dir / (which + "_" + series + ".png");
+        EXPECT_EQ(run(fmt::format("render plot {} --series probe/{} -o {}", (dir / which / "results.json").string(),
+                                  series, png.string()),
+                      dir),
+                  0)
+            << slurp(dir / "stderr.txt");
+        return read_png(png);
+    };
+    for (const char* which : {"hinted", "plain"}) {
+        fs::create_directories(dir / which);
+        write_probe_results(dir / which, std::string(which) == "hinted");
+    }
+    EXPECT_TRUE(slurp(dir / "hinted" / "results.json").find("\"log_y\": true") != std::string::npos);
+
+    const int log_bands = row_bands(plot("hinted", "decades"), c0);
+    const int linear_bands = row_bands(plot("plain", "decades"), c0);
+    EXPECT_GE(log_bands, 6) << "the log_y hint: six markers a decade apart";
+    EXPECT_LE(linear_bands, 4) << "no hint: a linear axis piles the small values up";
+
+    const Image hinted = plot("hinted", "spread"), plain = plot("plain", "spread");
+    EXPECT_GT(longest_vertical_run(hinted, c0), hinted.height / 3) << "the error hint's bar on the middle point";
+    EXPECT_LT(longest_vertical_run(plain, c0), plain.height / 12) << "no hint: markers only";
+}
+
 TEST(RenderCli, HistoryChart) {
     const fs::path dir = fresh("history");
     std::ofstream(dir / "history.csv")

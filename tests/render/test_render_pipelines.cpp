@@ -62,6 +62,30 @@ fs::path temp_dir(const std::string& name) {
     return d;
 }
 
+// The hints the pore_size and voronoi plugins give their headline series
+// (plugins/metrics/pore_size/pore_size.cpp, plugins/metrics/voronoi/voronoi.cpp).
+PlotHints pore_size_hints() {
+    PlotHints h;
+    h.x = "r_over_rS";
+    h.y = {{"P", "", true, false, false, ""}};
+    h.title = "Pore-size distribution";
+    h.x_label = "r / r_S";
+    h.y_label = "P(r_P > r)";
+    h.headline = true;
+    return h;
+}
+
+PlotHints voronoi_histogram_hints() {
+    PlotHints h;
+    h.x = "nu_center";
+    h.y = {{"density", "", true, false, false, ""}};
+    h.title = "Voronoi free volume";
+    h.x_label = "nu = V_f / <V_f>";
+    h.y_label = "P(nu)";
+    h.headline = true;
+    return h;
+}
+
 Result pore_size_result() {
     Result r;
     r.metric = "pore_size";
@@ -73,6 +97,7 @@ Result pore_size_result() {
         const double x = 0.1 * k;
         s.rows.push_back({x, 1.0 - std::erf((x - 1.234) / (0.4567 * std::sqrt(2.0))), 0.01});
     }
+    s.plot = pore_size_hints();
     r.series.push_back(s);
     ResultFit f;
     f.name = "erfc";
@@ -98,6 +123,7 @@ Result voronoi_result() {
     s.name = "histogram";
     s.columns = {"nu_center", "density", "count"};
     for (int k = 0; k < 10; ++k) s.rows.push_back({0.1 + 0.3 * k, 0.05 * k, double(k)});
+    s.plot = voronoi_histogram_hints();
     r.series.push_back(s);
     ResultFit f;
     f.name = "k_gamma";
@@ -354,6 +380,20 @@ TEST(Curves, SdColumnsBecomeErrorBarsOfTheirColumn) {
     EXPECT_TRUE(gc[1].y_error.empty());
 }
 
+// The series that stands for a metric (run report, GUI Compare): the one its hints mark as the
+// headline, wherever it is; without a mark the first (the voronoi metric's per-particle volumes
+// come first, its histogram is the headline).
+TEST(Curves, HeadlineSeriesIsTheMarkedOneElseTheFirst) {
+    Result r;
+    r.metric = "voronoi";
+    r.series.push_back({"volumes", {"id", "nu"}, {{1, 0.5}}, "", {}});
+    r.series.push_back({"histogram", {"nu_center", "density"}, {{0.5, 1.0}}, "", {}});
+    EXPECT_EQ(headline_series(r), "volumes");
+    r.series[1].plot.headline = true;
+    EXPECT_EQ(headline_series(r), "histogram");
+    EXPECT_EQ(headline_series(Result{}), "");
+}
+
 TEST(Results, RoundTripThroughWriteResults) {
     const fs::path dir = temp_dir("roundtrip");
     Result d;  // a metric whose name is a prefix of another's: its CSVs must not mix
@@ -364,7 +404,16 @@ TEST(Results, RoundTripThroughWriteResults) {
     df.metric = "density_fluctuation";
     df.scalars = {{"I_df", 0.12, 0.01, "1", ""}};
     df.series.push_back({"fluctuations", {"n_c", "spacing_over_dS", "sigma_over_E", "poisson_sigma_over_E"},
-                         {{2, 0.5, 0.3, 0.2}, {4, 0.25, 0.6, 0.4}}, ""});
+                         {{2, 0.5, 0.3, 0.2}, {4, 0.25, 0.6, 0.4}}, "per grid"});
+    PlotHints& h = df.series[0].plot;  // every hint field, to come back as it went
+    h.x = "spacing_over_dS";
+    h.y = {{"sigma_over_E", "", true, true, false, "n_c"}, {"poisson_sigma_over_E", "Poisson", false, true, true, ""}};
+    h.log_x = h.log_y = true;
+    h.title = "Density fluctuations";
+    h.x_label = "grid spacing / d_S";
+    h.y_label = "sigma / E";
+    h.y2_label = "Poisson";
+    h.headline = true;
     const std::vector<Result> in = {pore_size_result(), voronoi_result(), d, df};
     write_results(dir.string(), in, "{\"scene\": \"quick.toml\"}");
 
@@ -388,6 +437,25 @@ TEST(Results, RoundTripThroughWriteResults) {
             for (std::size_t k = 0; k < in[m].series[s].rows.size(); ++k)
                 for (std::size_t c = 0; c < in[m].series[s].columns.size(); ++c)
                     EXPECT_DOUBLE_EQ(out[m].series[s].rows[k][c], in[m].series[s].rows[k][c]);
+            EXPECT_EQ(out[m].series[s].doc, in[m].series[s].doc);
+            const PlotHints &ho = out[m].series[s].plot, &hi = in[m].series[s].plot;
+            EXPECT_EQ(ho.x, hi.x);
+            ASSERT_EQ(ho.y.size(), hi.y.size());
+            for (std::size_t k = 0; k < hi.y.size(); ++k) {
+                EXPECT_EQ(ho.y[k].column, hi.y[k].column);
+                EXPECT_EQ(ho.y[k].label, hi.y[k].label);
+                EXPECT_EQ(ho.y[k].points, hi.y[k].points);
+                EXPECT_EQ(ho.y[k].line, hi.y[k].line);
+                EXPECT_EQ(ho.y[k].right_axis, hi.y[k].right_axis);
+                EXPECT_EQ(ho.y[k].error, hi.y[k].error);
+            }
+            EXPECT_EQ(ho.log_x, hi.log_x);
+            EXPECT_EQ(ho.log_y, hi.log_y);
+            EXPECT_EQ(ho.title, hi.title);
+            EXPECT_EQ(ho.x_label, hi.x_label);
+            EXPECT_EQ(ho.y_label, hi.y_label);
+            EXPECT_EQ(ho.y2_label, hi.y2_label);
+            EXPECT_EQ(ho.headline, hi.headline);
         }
         ASSERT_EQ(out[m].fits.size(), in[m].fits.size());
         for (std::size_t k = 0; k < in[m].fits.size(); ++k) {
@@ -680,6 +748,7 @@ TEST(StudyCharts, SeriesAveragedOverSeedsOrDrawnRunByRunOnDifferentGrids) {
             const double x = 2.0 * k / (rows - 1);
             s.rows.push_back({x, 1.0 - std::erf((x - b) / (a * std::sqrt(2.0)))});
         }
+        s.plot = pore_size_hints();
         r.series.push_back(s);
         ResultFit f;
         f.name = "erfc";

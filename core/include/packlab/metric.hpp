@@ -33,11 +33,43 @@ struct ResultScalar {
     std::string doc;
 };
 
+// How charts draw one y column of a series (PlotHints::y).
+struct PlotLine {
+    std::string column;
+    std::string label;        // legend suffix after the run's label ("Poisson"); "" = none
+    bool points = true;       // a marker per row
+    bool line = false;        // joined by a line (a line without points on the right axis is dashed)
+    bool right_axis = false;  // against the right-hand y axis (PlotHints::y2_label)
+    // The column of one-standard-error (or -deviation) bars on the points; "" = COLUMN_sd, else
+    // COLUMN_error, when the series has one. Bars are drawn on points only.
+    std::string error;
+};
+
+// What a series' chart looks like, honoured by `packlab render plot`, the run report and the GUI,
+// and written to results.json ("plot", docs/results.md), so results read back draw the same.
+// Default-constructed = no hints: the generic drawing (the first column against every other
+// column not ending in _error or _sd, as points, titled "metric: series").
+struct PlotHints {
+    std::string x;                      // the x column; "" = the first
+    std::vector<PlotLine> y;            // empty = the generic choice of columns
+    bool log_x = false, log_y = false;  // log10 axes (the right axis stays linear)
+    std::string title;                  // "" = "metric: series"
+    std::string x_label, y_label, y2_label;  // with units, e.g. "r / r_S"; "" = the column name
+    // The series that stands for the metric where one chart per metric is drawn (the run
+    // report, the GUI's Compare choices); none marked = the metric's first series.
+    bool headline = false;
+    bool empty() const {
+        return x.empty() && y.empty() && !log_x && !log_y && title.empty() && x_label.empty() && y_label.empty() &&
+               y2_label.empty() && !headline;
+    }
+};
+
 struct ResultSeries {
     std::string name;                      // file name stem: DIR/<metric>_<name>.csv
     std::vector<std::string> columns;
     std::vector<std::vector<double>> rows; // rows[k][column]
     std::string doc;
+    PlotHints plot;
 };
 
 struct ResultFit {

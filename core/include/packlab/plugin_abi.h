@@ -13,7 +13,8 @@ extern "C" {
 /* Bumped when the layout of packlab_plugin_info changes. */
 #define PACKLAB_PLUGIN_ABI_VERSION 1u
 /* The C++ component API: a major change breaks plugins, a minor one adds to it. */
-#define PACKLAB_API_MAJOR 1u  /* 1: Protocol::export_to and import_from (new virtuals) */
+#define PACKLAB_API_MAJOR 2u  /* 1: Protocol::export_to and import_from (new virtuals);
+                                 2: ResultSeries::plot (PlotHints: the Result layout changed) */
 #define PACKLAB_API_MINOR 0u
 
 #define PACKLAB_PLUGIN_QUERY_SYMBOL "packlab_plugin_query"

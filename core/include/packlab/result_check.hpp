@@ -11,8 +11,9 @@ namespace packlab {
 //   NumericalError for a non-finite scalar value or error, or fit parameter, error or r2
 //     (results.json would hold null: docs/results.md promises exit 3 instead);
 //   PluginError for a Result named after another metric, two scalars or series of one name, a
-//     scalar named "fits" or "warnings" (results.json's own keys), a series name that is empty
-//     or has a '/', a series row whose length differs from its columns, or a fit whose
+//     scalar named "fits", "warnings" or "series" (results.json's own keys), a series name that
+//     is empty or has a '/', a series row whose length differs from its columns, plot hints that
+//     name a column the series does not have, or a fit whose
 //     parameter names and values differ in number.
 // Every message starts with component_origin(metric).
 void check_result(Result& result, const ComponentInfo& metric);

@@ -31,36 +31,6 @@ namespace packlab::render {
 
 namespace {
 
-struct YSpec {
-    std::string column, name;  // name: legend suffix ("" for the main column)
-    bool points = true, line = false, right = false;
-};
-struct Known {
-    const char* metric;
-    const char* series;
-    std::string x;
-    std::vector<YSpec> ys;
-    ChartOptions options;
-};
-
-const std::vector<Known>& known_series() {
-    static const std::vector<Known> k = {
-        {"pore_size", "exclusion_probability", "r_over_rS", {{"P", "", true, false, false}},
-         {"Pore-size distribution", "r / r_S", "P(r_P > r)", "", false, false, true}},
-        {"density_fluctuation", "fluctuations", "spacing_over_dS",
-         {{"sigma_over_E", "", true, false, false}, {"poisson_sigma_over_E", "Poisson", false, true, false}},
-         {"Density fluctuations", "grid spacing / d_S", "sigma / E", "", true, true, true}},
-        {"voronoi", "histogram", "nu_center", {{"density", "", true, false, false}},
-         {"Voronoi free volume", "nu = V_f / <V_f>", "P(nu)", "", false, false, true}},
-        {"coordination", "distribution", "z", {{"fraction", "", true, true, false}},
-         {"Coordination number", "z", "fraction", "", false, false, true}},
-        {"vem", "history", "cycle",
-         {{"cn", "CN", true, true, false}, {"max_overlap", "max overlap", false, true, true}},
-         {"VEM history", "cycle", "CN", "max overlap / d_S", false, false, true}},
-    };
-    return k;
-}
-
 const ResultSeries& find_series(const Result& r, const std::string& name) {
     for (const auto& s : r.series)
         if (s.name == name) return s;
@@ -80,16 +50,28 @@ bool ends_with(const std::string& s, const std::string& e) {
     return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
 }
 
-// The known entry for (metric, series) when every column it names exists.
-const Known* lookup(const Result& r, const ResultSeries& s) {
-    for (const auto& k : known_series()) {
-        if (r.metric != k.metric || s.name != k.series) continue;
-        if (column_of(s, k.x) < 0) return nullptr;
-        for (const auto& y : k.ys)
-            if (column_of(s, y.column) < 0) return nullptr;
-        return &k;
-    }
-    return nullptr;
+bool is_error_column(const std::string& column) { return ends_with(column, "_error") || ends_with(column, "_sd"); }
+
+// The y columns as drawn: the hints' own, else every column after the first that is not an error.
+std::vector<PlotLine> y_lines(const ResultSeries& s) {
+    if (!s.plot.y.empty()) return s.plot.y;
+    std::vector<PlotLine> ys;
+    for (std::size_t c = 1; c < s.columns.size(); ++c)
+        if (!is_error_column(s.columns[c])) {
+            PlotLine l;
+            l.column = s.columns[c];
+            l.label = s.columns.size() > 2 ? s.columns[c] : "";
+            ys.push_back(std::move(l));
+        }
+    return ys;
+}
+
+int required_column(const Result& r, const ResultSeries& s, const std::string& name, const char* role) {
+    const int c = column_of(s, name);
+    if (c < 0)
+        throw UserError(fmt::format("{}/{}: the plot hints' {} column '{}' is not in the series (columns: {})", r.metric,
+                                    s.name, role, name, fmt::join(s.columns, ", ")));
+    return c;
 }
 
 std::vector<double> column_values(const ResultSeries& s, int c) {
@@ -149,27 +131,20 @@ std::vector<Curve> curves_for_series(const Result& result, const std::string& se
     const ResultSeries& s = find_series(result, series);
     const std::string name = label.empty() ? result.metric : label;
     std::vector<Curve> out;
-    int x_col = 0;
-    std::vector<YSpec> ys;
-    if (const Known* k = lookup(result, s)) {
-        x_col = column_of(s, k->x);
-        ys = k->ys;
-    } else {
-        for (std::size_t c = 1; c < s.columns.size(); ++c)
-            if (!ends_with(s.columns[c], "_error") && !ends_with(s.columns[c], "_sd"))
-                ys.push_back({s.columns[c], s.columns.size() > 2 ? s.columns[c] : "", true, false, false});
-    }
+    const int x_col = s.plot.x.empty() ? 0 : required_column(result, s, s.plot.x, "x");
     const std::vector<double> x = column_values(s, x_col);
-    for (const auto& y : ys) {
+    for (const PlotLine& y : y_lines(s)) {
         Curve c;
-        c.label = y.name.empty() ? name : fmt::format("{} {}", name, y.name);
+        c.label = y.label.empty() ? name : fmt::format("{} {}", name, y.label);
         c.x = x;
-        c.y = column_values(s, column_of(s, y.column));
-        if (const int sd = column_of(s, y.column + "_sd"); sd >= 0 && y.points) c.y_error = column_values(s, sd);
+        c.y = column_values(s, required_column(result, s, y.column, "y"));
+        int error = y.error.empty() ? column_of(s, y.column + "_sd") : required_column(result, s, y.error, "error");
+        if (y.error.empty() && error < 0) error = column_of(s, y.column + "_error");
+        if (error >= 0 && y.points) c.y_error = column_values(s, error);
         c.points = y.points;
         c.line = y.line;
         c.color = color;
-        c.right_axis = y.right;
+        c.right_axis = y.right_axis;
         out.push_back(std::move(c));
     }
     double lo = INFINITY, hi = -INFINITY;
@@ -199,15 +174,28 @@ std::vector<Curve> curves_for_series(const Result& result, const std::string& se
 
 ChartOptions chart_options_for_series(const Result& result, const std::string& series) {
     const ResultSeries& s = find_series(result, series);
-    if (const Known* k = lookup(result, s)) return k->options;
+    const PlotHints& h = s.plot;
     ChartOptions o;
-    o.title = fmt::format("{}: {}", result.metric, series);
-    o.x_label = s.columns.empty() ? "" : s.columns[0];
-    int ys = 0;
-    for (std::size_t c = 1; c < s.columns.size(); ++c)
-        if (!ends_with(s.columns[c], "_error") && !ends_with(s.columns[c], "_sd")) ++ys, o.y_label = s.columns[c];
-    if (ys != 1) o.y_label.clear();
+    o.title = h.title.empty() ? fmt::format("{}: {}", result.metric, series) : h.title;
+    o.x_label = !h.x_label.empty() ? h.x_label : !h.x.empty() ? h.x : s.columns.empty() ? "" : s.columns[0];
+    o.log_x = h.log_x;
+    o.log_y = h.log_y;
+    o.y2_label = h.y2_label;
+    if (!h.y_label.empty()) {
+        o.y_label = h.y_label;
+    } else {  // the one left-axis column's name; several: no title (the legend names them)
+        std::vector<std::string> left;
+        for (const PlotLine& l : y_lines(s))
+            if (!l.right_axis) left.push_back(l.column);
+        if (left.size() == 1) o.y_label = left.front();
+    }
     return o;
+}
+
+std::string headline_series(const Result& result) {
+    for (const auto& s : result.series)
+        if (s.plot.headline) return s.name;
+    return result.series.empty() ? std::string() : result.series.front().name;
 }
 
 void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const ChartOptions& o) {
@@ -437,6 +425,17 @@ Result read_vem_history(const std::string& path) {
         s.rows.push_back(std::move(row));
     }
     if (s.rows.empty()) throw UserError(fmt::format("{}: the VEM history has no rows", path));
+    // CN with markers on the left axis; the maximum overlap (when the file has it) dashed on the right.
+    s.plot.x = "cycle";
+    s.plot.title = "VEM history";
+    s.plot.x_label = "cycle";
+    s.plot.y_label = "CN";
+    s.plot.headline = true;
+    s.plot.y.push_back({"cn", "CN", true, true, false, ""});
+    if (std::find(s.columns.begin(), s.columns.end(), "max_overlap") != s.columns.end()) {
+        s.plot.y.push_back({"max_overlap", "max overlap", false, true, true, ""});
+        s.plot.y2_label = "max overlap / d_S";
+    }
     r.series.push_back(std::move(s));
     return r;
 }

@@ -99,11 +99,53 @@ ResultSeries read_csv(const std::string& path, const std::string& name) {
     return s;
 }
 
-// Default x / y columns of a fit on a series.
-void fit_columns(const std::string& metric, const ResultSeries* s, ResultFit& f) {
-    if (metric == "pore_size" && f.series == "exclusion_probability") f.x_column = "r_over_rS", f.y_column = "P";
-    else if (metric == "voronoi" && f.series == "histogram") f.x_column = "nu_center", f.y_column = "density";
-    else if (s && s->columns.size() >= 2) f.x_column = s->columns[0], f.y_column = s->columns[1];
+std::string text(const json& j, const char* key) {
+    if (!j.contains(key)) return "";
+    if (!j[key].is_string()) throw std::runtime_error(fmt::format("'{}' is not a string", key));
+    return j[key].get<std::string>();
+}
+
+bool flag(const json& j, const char* key) {
+    if (!j.contains(key)) return false;
+    if (!j[key].is_boolean()) throw std::runtime_error(fmt::format("'{}' is not true or false", key));
+    return j[key].get<bool>();
+}
+
+// results.json's "plot" object of a series (result_io.cpp writes it; docs/results.md names its keys).
+PlotHints read_plot(const json& j) {
+    if (!j.is_object()) throw std::runtime_error("'plot' is not an object");
+    PlotHints h;
+    h.x = text(j, "x");
+    if (j.contains("y")) {
+        if (!j["y"].is_array()) throw std::runtime_error("'plot.y' is not an array");
+        for (const auto& jl : j["y"]) {
+            if (!jl.is_object()) throw std::runtime_error("an entry of 'plot.y' is not an object");
+            PlotLine l;
+            l.column = text(jl, "column");
+            if (l.column.empty()) throw std::runtime_error("an entry of 'plot.y' has no 'column'");
+            l.label = text(jl, "label");
+            const std::string style = jl.contains("style") ? text(jl, "style") : "points";
+            if (style != "points" && style != "lines" && style != "points+lines")
+                throw std::runtime_error(fmt::format("plot style '{}' of column '{}': expected points, lines or "
+                                                     "points+lines", style, l.column));
+            l.points = style != "lines";
+            l.line = style != "points";
+            const std::string axis = jl.contains("axis") ? text(jl, "axis") : "left";
+            if (axis != "left" && axis != "right")
+                throw std::runtime_error(fmt::format("plot axis '{}' of column '{}': expected left or right", axis, l.column));
+            l.right_axis = axis == "right";
+            l.error = text(jl, "error");
+            h.y.push_back(std::move(l));
+        }
+    }
+    h.log_x = flag(j, "log_x");
+    h.log_y = flag(j, "log_y");
+    h.title = text(j, "title");
+    h.x_label = text(j, "x_label");
+    h.y_label = text(j, "y_label");
+    h.y2_label = text(j, "y2_label");
+    h.headline = flag(j, "headline");
+    return h;
 }
 
 }  // namespace
@@ -137,7 +179,9 @@ std::vector<Result> read_results(const std::string& path) {
         try {
             for (auto it = jm.begin(); it != jm.end(); ++it) {
                 const json& v = it.value();
-                if (it.key() == "fits" || it.key() == "warnings" || !v.is_object() || !v.contains("value")) continue;
+                if (it.key() == "fits" || it.key() == "warnings" || it.key() == "series" || !v.is_object() ||
+                    !v.contains("value"))
+                    continue;
                 ResultScalar s;
                 s.name = it.key();
                 s.value = number(v, "value");
@@ -164,6 +208,21 @@ std::vector<Result> read_results(const std::string& path) {
             if (name.empty()) continue;
             r.series.push_back(read_csv((dir / f).string(), name));
         }
+        // Each series' doc and plot hints (files from before the hints have none: generic drawing).
+        if (jm.contains("series")) {
+            const json& js = jm["series"];
+            if (!js.is_object()) throw UserError(fmt::format("{}: metric '{}': 'series' is not an object", path, m));
+            for (auto& s : r.series) {
+                if (!js.contains(s.name) || !js[s.name].is_object()) continue;
+                const json& one = js[s.name];
+                try {
+                    s.doc = text(one, "doc");
+                    if (one.contains("plot")) s.plot = read_plot(one["plot"]);
+                } catch (const std::exception& e) {
+                    throw UserError(fmt::format("{}: metric '{}', series '{}': {}", path, m, s.name, e.what()));
+                }
+            }
+        }
         // Fits, in file order.
         if (jm.contains("fits")) {
             const json& jf = jm["fits"];
@@ -175,6 +234,8 @@ std::vector<Result> read_results(const std::string& path) {
                 try {
                     f.model = v.value("model", "");
                     f.series = v.value("series", "");
+                    f.x_column = text(v, "x");
+                    f.y_column = text(v, "y");
                     f.r2 = number(v, "r2");
                     if (v.contains("parameters") && v["parameters"].is_object())
                         for (auto p = v["parameters"].begin(); p != v["parameters"].end(); ++p) {
@@ -188,7 +249,8 @@ std::vector<Result> read_results(const std::string& path) {
                 const ResultSeries* s = nullptr;
                 for (const auto& ser : r.series)
                     if (ser.name == f.series) s = &ser;
-                fit_columns(m, s, f);
+                // Files from before fits named their columns: the series' first two.
+                if (f.x_column.empty() && s && s->columns.size() >= 2) f.x_column = s->columns[0], f.y_column = s->columns[1];
                 if (s) {
                     int xc = -1;
                     for (std::size_t c = 0; c < s->columns.size(); ++c)

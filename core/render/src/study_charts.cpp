@@ -292,6 +292,11 @@ Result mean_series_result(const std::vector<Result>& runs, const std::string& se
         if (!is_error && !has_sd) spread.push_back(c);
     }
     for (std::size_t c : spread) m.columns.push_back(s0->columns[c] + "_sd");
+    // Drawn as the runs are, but with the seeds' spread as the error bars.
+    m.plot = s0->plot;
+    for (PlotLine& l : m.plot.y)
+        for (std::size_t c : spread)
+            if (s0->columns[c] == l.column) l.error = l.column + "_sd";
     for (std::size_t row = 0; row < s0->rows.size(); ++row) {
         std::vector<double> mean(s0->columns.size()), sd;
         for (std::size_t c = 0; c < s0->columns.size(); ++c) {

@@ -164,6 +164,12 @@ Result Coordination::compute(const Frame& frame) const {
     for (std::size_t z = 0; z < c.histogram.size(); ++z)
         dist.rows.push_back({static_cast<double>(z), static_cast<double>(c.histogram[z]),
                              static_cast<double>(c.histogram[z]) / n});
+    dist.plot.x = "z";
+    dist.plot.y = {{"fraction", "", /*points*/ true, /*line*/ true, /*right_axis*/ false, ""}};
+    dist.plot.title = "Coordination number";
+    dist.plot.x_label = "z";
+    dist.plot.y_label = "fraction";
+    dist.plot.headline = true;
     r.series.push_back(std::move(dist));
     return r;
 }

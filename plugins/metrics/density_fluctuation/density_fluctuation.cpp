@@ -120,6 +120,15 @@ Result DensityFluctuation::compute(const Frame& frame) const {
     r.scalars.push_back({"particles", static_cast<double>(n), 0.0, "1",
                          m_species < 0 ? std::string("centres counted: every particle")
                                        : fmt::format("centres counted: species {}", m_species)});
+    // Both axes log: sigma/E of a Poisson packing falls as a power of the spacing, a straight line.
+    curve.plot.x = "spacing_over_dS";
+    curve.plot.y = {{"sigma_over_E", "", /*points*/ true, /*line*/ false, /*right_axis*/ false, ""},
+                    {"poisson_sigma_over_E", "Poisson", /*points*/ false, /*line*/ true, /*right_axis*/ false, ""}};
+    curve.plot.log_x = curve.plot.log_y = true;
+    curve.plot.title = "Density fluctuations";
+    curve.plot.x_label = "grid spacing / d_S";
+    curve.plot.y_label = "sigma / E";
+    curve.plot.headline = true;
     r.series.push_back(std::move(curve));
     return r;
 }

@@ -295,6 +295,13 @@ Result PoreSize::compute(const Frame& frame) const {
                              "is farther than r, on {}; P_error: binomial sqrt(P (1 - P) / pore_samples) (0 where P "
                              "is 0 or 1). {}",
                              n_pore, grid_text, kWhich);
+    series.plot.x = "r_over_rS";
+    // Error bars: P_error by the naming convention (a study's mean over seeds has P_sd, its spread).
+    series.plot.y = {{"P", "", /*points*/ true, /*line*/ false, /*right_axis*/ false, /*error*/ ""}};
+    series.plot.title = "Pore-size distribution";
+    series.plot.x_label = "r / r_S";
+    series.plot.y_label = "P(r_P > r)";
+    series.plot.headline = true;
     res.series.push_back(std::move(series));
 
     ResultFit f;

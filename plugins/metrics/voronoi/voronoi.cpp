@@ -179,6 +179,12 @@ Result Voronoi::compute(const Frame& frame) const {
                                 hist.n_total, hist.overflow);
     for (std::size_t b = 0; b < hist.center.size(); ++b)
         histogram.rows.push_back({hist.center[b], hist.density[b], static_cast<double>(hist.count[b])});
+    histogram.plot.x = "nu_center";
+    histogram.plot.y = {{"density", "", /*points*/ true, /*line*/ false, /*right_axis*/ false, ""}};
+    histogram.plot.title = "Voronoi free volume";
+    histogram.plot.x_label = "nu = V_f / <V_f>";
+    histogram.plot.y_label = "P(nu)";
+    histogram.plot.headline = true;  // the per-particle volumes are for colouring, not a chart
     r.series.push_back(std::move(histogram));
 
     ResultFit kg;

@@ -48,21 +48,25 @@ LegendCorner least_crowded_corner(const std::vector<std::pair<double, double>>& 
 // empty) and each ResultFit on that series as a line sampled on 200 points over the data's x range
 // (evaluate_fit) with "label: fit a = 1.23 +- 0.04, b = ... (R^2 = 0.998)" as its legend label.
 // Fits whose model evaluate_fit does not know are drawn from ResultFit::curve when it has one
-// value per row, else left out (data only). Known series (x column, y columns):
-//   pore_size/exclusion_probability: r_over_rS, P (erfc fit)
-//   density_fluctuation/fluctuations: spacing_over_dS, sigma_over_E (+ poisson_sigma_over_E line)
-//   voronoi/histogram: nu_center, density (k-gamma fit)
-//   coordination/distribution: z, fraction
-//   vem/history (read_vem_history): cycle, cn (left axis) and max_overlap (right axis)
-// Any other series: first column against each other column not ending in "_error" or "_sd".
-// A y column COLUMN with a column COLUMN_sd beside it gets its error bars from it (Curve::y_error;
-// a study's series averaged over seeds carries the seeds' spread so).
-// UserError when the result has no series of that name (the message lists those it has).
+// value per row, else left out (data only). Which columns are drawn, and how, is the series' own
+// PlotHints (ResultSeries::plot): its x column, each PlotLine's y column as points and/or a line on
+// the left or right axis with its error column as bars. Without hints: the first column against
+// each other column not ending in "_error" or "_sd", as points. A y column COLUMN whose line names
+// no error column gets its bars from COLUMN_sd, else COLUMN_error, when the series has one (a
+// study's series averaged over seeds carries the seeds' spread so).
+// UserError when the result has no series of that name (the message lists those it has), or its
+// hints name a column it does not have.
 std::vector<Curve> curves_for_series(const Result& result, const std::string& series, const std::string& label = "",
                                      int color = 0);
 
-// Axis labels, title and log scales for a series (the same table as curves_for_series).
+// Title, axis labels and log axes for a series, from its PlotHints; without hints the title is
+// "metric: series", the x label the x column's name and the y label the one left-axis y column's
+// name (none when there are several: the legend names them).
 ChartOptions chart_options_for_series(const Result& result, const std::string& series);
+
+// The series that stands for the result where one chart per metric is drawn (the run report, the
+// GUI's Compare view): the first whose hints say headline, else the first; "" when it has none.
+std::string headline_series(const Result& result);
 
 // The fitted model at each x for the known models: erfc ("1 - erf((x - b) / (a sqrt 2))",
 // parameters a, b) and k-gamma ("k^k / Gamma(k) * nu^(k-1) * exp(-k * nu)", parameter k; 0 for
