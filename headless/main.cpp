@@ -32,7 +32,8 @@
 #include "engine_commands.hpp"
 #include "study_command.hpp"
 #ifdef PACKLAB_HAVE_RENDER
-#include "render_command.hpp"
+#include "render_args.hpp"
+#include "render_module.hpp"
 #include "report.hpp"
 #endif
 
@@ -149,7 +150,7 @@ int finish_run(const packlab::Scene& scene, const packlab::Registry& registry, c
     report.results = std::move(results);
     std::cout.flush();
     try {
-        packlab::headless::write_run_report(report, std::cout);
+        packlab::headless::render_module().write_run_report(report, std::cout);
     } catch (const std::exception& e) {
         std::cout.flush();
         std::cerr << fmt::format("packlab: error: the run report could not be written: {}\n"
@@ -350,7 +351,7 @@ int describe_command(const std::string& kind_name, const std::string& name,
 }  // namespace
 
 int main(int argc, char** argv) {
-    // `render` runs no OpenMP loop: spare it the re-exec (and a second load of VTK, ~0.3 s).
+    // `render` runs no OpenMP loop: spare it the re-exec.
     if (!(argc > 1 && std::string(argv[1]) == "render")) ensure_passive_wait(argv);
     CLI::App app{"packlab: porous random sphere packings by void expansion, and their degree of heterogeneity"};
     app.require_subcommand(1);
@@ -445,7 +446,9 @@ int main(int argc, char** argv) {
             return packlab::headless::study_command(study_args, plugin_files, g_stop_requested);
         }
 #ifdef PACKLAB_HAVE_RENDER
-        if (*render) return packlab::headless::render_command(*render, render_args);
+        if (*render)
+            return packlab::headless::render_module().render_command(packlab::headless::render_subcommand(*render),
+                                                                     render_args);
 #endif
     } catch (const packlab::UserError& e) {
         std::cerr << "packlab: error: " << e.what() << "\n";

@@ -1,48 +1,19 @@
 // `packlab render slice|plot|panel|history`: images of packings and results, through the OSMesa
-// backend (no display needed).
+// backend (no display needed). Part of the rendering module: the packlab executable reaches it
+// through render_module.hpp.
 #pragma once
-#include <limits>
 #include <string>
 #include <vector>
 
 #include "packlab/metric.hpp"
 #include "packlab/render/chart.hpp"
-
-namespace CLI {
-class App;
-}
+#include "render_args.hpp"
 
 namespace packlab::headless {
 
-struct RenderArgs {
-    // shared
-    std::string output;
-    static constexpr int unset = std::numeric_limits<int>::min();
-    int width = unset, height = unset;  // unset = the subcommand's default
-    std::string title;
-    // slice, panel
-    std::vector<std::string> packings;
-    std::vector<std::string> titles;
-    double box = 0.0;
-    std::string axis = "z";
-    double at = 0.5;
-    double thickness = 3.0;
-    std::string color_by = "species";
-    std::string style = "spheres";
-    std::string colormap = "viridis";
-    // plot, history
-    std::string results;
-    std::string series;
-    std::vector<std::string> with;
-    std::vector<std::string> labels;
-    bool log_x = false, log_y = false;
-};
-
-// Adds `render` and its subcommands to `app`; returns the `render` subcommand.
-CLI::App* add_render_command(CLI::App& app, RenderArgs& args);
-
-// Runs the subcommand chosen on `render`. UserError for bad input (before any file is written).
-int render_command(CLI::App& render, const RenderArgs& args);
+// Runs `render SUBCOMMAND` (render_subcommand()). UserError for bad input (before any file is
+// written).
+int render_command(const std::string& subcommand, const RenderArgs& args);
 
 // The pieces, also used by the run report.
 struct SliceRequest {

@@ -27,8 +27,7 @@
 #include "packlab/study_results.hpp"
 #ifdef PACKLAB_HAVE_RENDER
 #include "engine_commands.hpp"
-#include "study_figures.hpp"
-#include "study_report.hpp"
+#include "render_module.hpp"
 #endif
 
 namespace fs = std::filesystem;
@@ -346,9 +345,11 @@ int study_command(const StudyArgs& a, const std::vector<std::string>& plugin_fil
     // The figures and the report over what has finished, after a stop too (a few seconds): the
     // report then marks the runs left, so a stopped study can be looked at before it is resumed.
     {
-        StudyReportInput report{&study, &summaries, fits, write_study_figures(study, summaries, fits, dir.string(), std::cout),
+        const RenderModule& drawing = render_module();
+        StudyReportInput report{&study, &summaries, fits,
+                                drawing.write_study_figures(study, summaries, fits, dir.string(), std::cout),
                                 dir.string(), command_line(a)};
-        std::cout << fmt::format("study {}: report {}\n", study.name, write_study_report(report));
+        std::cout << fmt::format("study {}: report {}\n", study.name, drawing.write_study_report(report));
     }
 #endif
     if (stopped) {

@@ -102,6 +102,9 @@ if(TARGET packlab_headless_backend)
     packlab_add_headless_test(test_render_cli)
     target_link_libraries(test_render_cli PRIVATE packlab_render)
     add_dependencies(test_render_cli packlab coordination pore_size)
+    # The rendering module's boundary: readelf/ldd of the binaries and runs of a copy of packlab.
+    packlab_add_test(test_render_module render)
+    add_dependencies(test_render_module packlab)
   endif()
 endif()
 

@@ -27,6 +27,17 @@ unset PACKLAB_PLUGIN_PATH
 deps=$(ldd "$prefix/bin/packlab")
 grep -qF "$prefix/bin/../lib/libpacklab_core.so" <<<"$deps" \
   || { echo "$deps"; fail "installed packlab does not use the installed libpacklab_core.so"; }
+# The installed packlab draws: through the installed rendering module (lib/packlab), which finds
+# the installed shim and core one folder up.
+module=$prefix/lib/packlab/libpacklab_render_module.so
+[[ -f $module ]] || fail "not installed: lib/packlab/libpacklab_render_module.so"
+mdeps=$(ldd "$module")
+grep -qF "$prefix/lib/packlab/../libpacklab_glx_shim.so" <<<"$mdeps" \
+  || { echo "$mdeps"; fail "the installed rendering module does not use the installed GLX shim"; }
+printf '1 1 2 0.5\n3 3 2 0.5\n' >"$work/two.xyzr"
+env -u DISPLAY "$prefix/bin/packlab" render slice "$work/two.xyzr" --box 4 --width 64 --height 64 -o "$work/two.png" \
+  >"$work/render.txt" 2>&1 || { cat "$work/render.txt"; fail "render slice (installed)"; }
+[[ $(head -c 8 "$work/two.png" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] || fail "render slice wrote no PNG"
 
 # Build the example out of tree against the install.
 cmake -S "$example" -B "$work/hello" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
