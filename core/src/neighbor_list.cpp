@@ -46,6 +46,8 @@ BuildScratch& build_scratch() {
 
 }  // namespace
 
+void release_neighbor_build_buffers() { build_scratch() = BuildScratch{}; }
+
 std::vector<std::int32_t> spatial_order(const State& state, const PeriodicBox& box, double cell_size) {
     CellGrid grid;
     assign_cells(grid, state, box, cell_size);
@@ -97,12 +99,14 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
     rows.resize(static_cast<std::size_t>(max_threads));
     // One pass: each thread lists its contiguous share of the particles into its own buffer, then
     // copies it into place once the offsets are known. A row depends on i alone, so the list is
-    // the same for any thread count.
+    // the same for any thread count. Thread 0's share comes first in the list, so its buffer is
+    // the list itself: one thread keeps no second copy of the list (about 60 B per particle).
+    list.neighbors.clear();
 #pragma omp parallel num_threads(max_threads)
     {
         const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
         const std::int64_t i_begin = n_signed * t / nt, i_end = n_signed * (t + 1) / nt;
-        std::vector<std::int32_t>& mine = rows[static_cast<std::size_t>(t)];
+        std::vector<std::int32_t>& mine = t == 0 ? list.neighbors : rows[static_cast<std::size_t>(t)];
         mine.clear();
         // Sorted by the neighbours' stable ids, carried with them (no indirect loads in the sort).
         std::vector<std::pair<std::int64_t, std::int32_t>> found;
@@ -149,9 +153,9 @@ void build_neighbor_list(const State& state, const PeriodicBox& box, double skin
 #pragma omp single
         {
             for (std::size_t i = 0; i < N; ++i) list.offsets[i + 1] += list.offsets[i];
-            list.neighbors.resize(static_cast<std::size_t>(list.offsets[N]));
+            list.neighbors.resize(static_cast<std::size_t>(list.offsets[N]));  // thread 0's rows stay
         }
-        std::copy(mine.begin(), mine.end(), list.neighbors.begin() + list.offsets[i_begin]);
+        if (t != 0) std::copy(mine.begin(), mine.end(), list.neighbors.begin() + list.offsets[i_begin]);
     }
 }
 

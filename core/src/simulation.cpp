@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <memory>
 #include <numeric>
 #include <ostream>
 
@@ -106,14 +107,20 @@ Packing packing_from_state(const State& s, double box_edge, double length_unit,
     return p;
 }
 
-Packing to_packing(const Engine& engine, const Scene& scene) {
+namespace {
+Packing scene_packing(const State& state, double box_edge, const Scene& scene) {
     std::vector<std::string> names;
     std::vector<double> densities;
     for (const auto& sp : scene.species) {
         names.push_back(sp.name);
         densities.push_back(sp.density);
     }
-    return packing_from_state(engine.state(), engine.box().edge(), scene.units.length(), names, densities);
+    return packing_from_state(state, box_edge, scene.units.length(), names, densities);
+}
+}  // namespace
+
+Packing to_packing(const Engine& engine, const Scene& scene) {
+    return scene_packing(engine.state(), engine.box().edge(), scene);
 }
 
 std::vector<std::string> write_output_packings(const Scene& scene, const std::string& out_dir, const Packing& packing) {
@@ -174,7 +181,8 @@ Packing run_plain_job(const Scene& scene, const std::string& out_dir, const Prog
     State state = initial_state(scene);
     const std::size_t n = state.size();
     const double full_scale = 1.0 / scene.radius_scale;
-    Engine engine(scene.engine, std::move(state));
+    auto running = std::make_unique<Engine>(scene.engine, std::move(state));
+    Engine& engine = *running;  // until the packing is taken out of it, below
     std::error_code ec;
     fs::create_directories(out_dir, ec);
     if (ec) throw UserError(fmt::format("{}: cannot create the output folder: {}", out_dir, ec.message()));
@@ -214,7 +222,14 @@ Packing run_plain_job(const Scene& scene, const std::string& out_dir, const Prog
     run_log += summary;
     log << summary;
 
-    const Packing packing = to_packing(engine, scene);
+    // The engine's lists, records and the neighbour build's buffers (over half its memory) are
+    // freed before the packing is copied out, so the end of a run does not add the packing on top
+    // of the running engine's peak.
+    const double box_edge = engine.box().edge();
+    const State final_state = std::move(engine.state());
+    running.reset();
+    release_neighbor_build_buffers();
+    const Packing packing = scene_packing(final_state, box_edge, scene);
     for (const auto& file : write_output_packings(scene, out_dir, packing)) run_log += "wrote " + file + "\n";
     write_file_atomically((fs::path(out_dir) / "log.csv").string(), log_csv);
     write_file_atomically((fs::path(out_dir) / "stages.csv").string(), stages);

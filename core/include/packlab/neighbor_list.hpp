@@ -53,6 +53,11 @@ std::vector<std::int32_t> spatial_order(const State& state, const PeriodicBox& b
 void build_neighbor_list(const State& state, const PeriodicBox& box, double skin, const PairTable& pairs,
                          NeighborList& list, bool parallel = true);
 
+// Frees the buffers build_neighbor_list keeps on the calling thread between builds (the cell grid,
+// the candidates in cell order, the per-thread rows: ~45 B per particle), e.g. once a run's engine
+// is gone. The next build allocates them again.
+void release_neighbor_build_buffers();
+
 // Reference O(N^2) version for tests.
 NeighborList brute_force_neighbor_list(const State& state, const PeriodicBox& box, double skin,
                                        const PairTable& pairs);
