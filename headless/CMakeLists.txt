@@ -12,7 +12,7 @@
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor FiltersSources FiltersCore IOImage
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
-  RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle)
+  RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle IOXML)
 find_library(PACKLAB_OSMESA_LIBRARY NAMES OSMesa REQUIRED)
 find_path(PACKLAB_OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
 
@@ -42,7 +42,7 @@ file(RELATIVE_PATH _packlab_module_from_bindir "${CMAKE_INSTALL_PREFIX}/${CMAKE_
 if(TARGET packlab_render)
   find_package(nlohmann_json REQUIRED)
   add_library(packlab_render_module MODULE
-    render_module_entry.cpp render_command.cpp report.cpp study_figures.cpp study_report.cpp)
+    render_module_entry.cpp render_command.cpp report.cpp study_figures.cpp study_report.cpp vtp_output.cpp)
   # The shim by file name first: as a target CMake would order it after the static backend.
   target_link_libraries(packlab_render_module PRIVATE
     "-Wl,--no-as-needed" "$<TARGET_FILE:packlab_glx_shim>" ${PACKLAB_OSMESA_LIBRARY}
@@ -57,7 +57,7 @@ endif()
 
 set(_packlab_sources main.cpp study_command.cpp engine_commands.cpp)
 if(TARGET packlab_render)
-  list(APPEND _packlab_sources render_cli.cpp render_module_loader.cpp)
+  list(APPEND _packlab_sources render_cli.cpp render_module_loader.cpp convert_command.cpp)
 endif()
 add_executable(packlab ${_packlab_sources})
 target_link_libraries(packlab PRIVATE packlab_core CLI11::CLI11 ${CMAKE_DL_LIBS})

@@ -32,6 +32,9 @@
 #include "engine_commands.hpp"
 #include "study_command.hpp"
 #ifdef PACKLAB_HAVE_RENDER
+#include "convert_command.hpp"
+#endif
+#ifdef PACKLAB_HAVE_RENDER
 #include "render_args.hpp"
 #include "render_module.hpp"
 #include "report.hpp"
@@ -425,6 +428,8 @@ int main(int argc, char** argv) {
 #ifdef PACKLAB_HAVE_RENDER
     packlab::headless::RenderArgs render_args;
     CLI::App* render = packlab::headless::add_render_command(app, render_args);
+    packlab::headless::ConvertArgs convert_args;
+    CLI::App* convert = packlab::headless::add_convert_command(app, convert_args);
 #endif
 
     try {
@@ -446,6 +451,7 @@ int main(int argc, char** argv) {
             return packlab::headless::study_command(study_args, plugin_files, g_stop_requested);
         }
 #ifdef PACKLAB_HAVE_RENDER
+        if (*convert) return packlab::headless::convert_command(convert_args);
         if (*render)
             return packlab::headless::render_module().render_command(packlab::headless::render_subcommand(*render),
                                                                      render_args);

@@ -1,5 +1,6 @@
 // The rendering module (libpacklab_render_module.so): everything that draws (`packlab render`, the
-// run report, a study's figures and report) with VTK, OSMesa and the GLX shim linked in it, so
+// run report, a study's figures and report) or writes VTK files (.vtp), with VTK, OSMesa and the
+// GLX shim linked in it, so
 // that the packlab executable itself carries none of them (~80 MB of resident memory a run does
 // not need). The executable loads the module on first use (render_module()); commands that draw
 // nothing never load it.
@@ -20,7 +21,7 @@
 namespace packlab::headless {
 
 // Raise when the table or any type it passes changes.
-constexpr int render_module_abi = 1;
+constexpr int render_module_abi = 2;
 
 struct RenderModule {
     int abi;                // render_module_abi as the module was built
@@ -31,6 +32,7 @@ struct RenderModule {
                                                            const std::string& fits_json, const std::string& dir,
                                                            std::ostream& log);
     std::string (*write_study_report)(const StudyReportInput& input);
+    void (*write_vtp)(const Packing& packing, const std::string& results_json, const std::string& vtp_path);
 };
 
 // The module's file name, and its one exported symbol (returns the table).

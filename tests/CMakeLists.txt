@@ -83,7 +83,7 @@ if(TARGET packlab_headless_backend)
   find_package(VTK 9.1 REQUIRED COMPONENTS
     CommonCore CommonDataModel CommonColor FiltersSources FiltersCore IOImage
     RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
-    RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle)
+    RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle IOXML)
   function(packlab_add_headless_test name)
     add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/render/${name}.cpp ${ARGN})
     add_dependencies(${name} packlab_glx_shim)
@@ -105,6 +105,10 @@ if(TARGET packlab_headless_backend)
     # The rendering module's boundary: readelf/ldd of the binaries and runs of a copy of packlab.
     packlab_add_test(test_render_module render)
     add_dependencies(test_render_module packlab)
+    # packlab convert (.vtp read back with VTK's XML reader, the packing formats, refusals).
+    packlab_add_test(test_convert_cli cli)
+    target_link_libraries(test_convert_cli PRIVATE VTK::IOXML VTK::CommonDataModel)
+    add_dependencies(test_convert_cli packlab voronoi)
   endif()
 endif()
 
