@@ -8,14 +8,20 @@
 
 #include "packlab/error.hpp"
 #include "packlab/metric.hpp"
-#include "packlab/plugin.hpp"
-#include "packlab/registry.hpp"
+#include "packlab/register_metric.hpp"
 
 namespace {
 
+// One class: its name (written once), summary and parameters are what register_metric reads.
 class HelloRadius : public packlab::Metric {
 public:
-    explicit HelloRadius(std::int64_t bins) : m_bins(bins) {}
+    static constexpr const char* name = "hello_radius";
+    static constexpr const char* summary = "mean particle radius (r_S) and a histogram of the radii";
+    static void parameters(packlab::Schema& schema) {
+        schema.add(packlab::integer_param("bins", 10, "histogram bins", 1, 10000));
+    }
+    // Built from the validated parameters (defaults filled in, --set and [[metric]] applied).
+    explicit HelloRadius(const packlab::ParamSet& p) : m_bins(p.integer("bins")) {}
 
     // compute() may run on any thread and must not change the metric: keep state in locals.
     packlab::Result compute(const packlab::Frame& frame) const override {
@@ -33,14 +39,14 @@ public:
         var /= static_cast<double>(n - 1);
 
         packlab::Result result;
-        result.metric = "hello_radius";  // the registered name (packlab checks it)
+        result.metric = name;  // the registered name (packlab checks it; empty = filled in)
         const double rs = frame.reference_radius;
         result.scalars.push_back({"mean_radius", mean / rs, std::sqrt(var / static_cast<double>(n)) / rs, "r_S",
                                   "mean particle radius; error: standard error of the mean"});
         result.scalars.push_back({"particles", static_cast<double>(n), 0.0, "1", "particles measured (exact)"});
 
         // A series is a table: every row has one value per column (packlab refuses ragged rows).
-        packlab::ResultSeries histogram{"histogram", {"r_over_rS", "count"}, {}, "radii in equal bins, by bin centre"};
+        packlab::ResultSeries histogram{"histogram", {"r_over_rS", "count"}, {}, "radii in equal bins, by bin centre", {}};
         const double width = hi > lo ? (hi - lo) / static_cast<double>(m_bins) : 1.0;
         std::vector<double> counts(static_cast<std::size_t>(m_bins), 0.0);
         for (double r : frame.radius) {
@@ -58,15 +64,8 @@ private:
     std::int64_t m_bins;
 };
 
-void register_hello_metric(packlab::Registry& registry) {
-    packlab::Schema schema("hello_radius", "mean particle radius (r_S) and a histogram of the radii");
-    schema.add(packlab::integer_param("bins", 10, "histogram bins", 1, 10000));
-    // The factory gets the validated parameters (defaults filled in, --set and [[metric]] applied).
-    registry.add_metric("hello_radius", std::move(schema), [](const packlab::ParamSet& p) -> std::unique_ptr<packlab::Metric> {
-        return std::make_unique<HelloRadius>(p.integer("bins"));
-    });
-}
-
 }  // namespace
 
-PACKLAB_PLUGIN("example.hello_metric", "1.0.0", "example metric: particle radii", register_hello_metric)
+// The whole plugin: one metric. (A plugin of several components calls
+// packlab::register_metric<T>(registry) for each in its PACKLAB_PLUGIN register function.)
+PACKLAB_METRIC_PLUGIN(HelloRadius, "example.hello_metric", "1.0.0", "example metric: particle radii")
