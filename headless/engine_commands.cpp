@@ -64,12 +64,6 @@ CLI::App* add_import_command(CLI::App& app, ImportArgs& args) {
 
 namespace {
 
-std::string overrides_text(const std::vector<std::string>& sets) {
-    std::string text;
-    for (const auto& s : sets) text += s + "\n";
-    return text;
-}
-
 // What LAMMPS writes when it runs a deck: a replaced deck must not keep the old run's, or that
 // run would pass for the new deck's (deck_finished).
 constexpr const char* engine_outputs[] = {"final.data", "log.lammps", "vem_history.csv", "lmp.out"};
@@ -93,8 +87,7 @@ void write_deck(const ExportArgs& a, const std::vector<std::string>& plugin_file
     for (const char* f : engine_outputs) fs::remove(dir / f, ec);
     export_scene(scene, registry, a.scene_path, a.engine, a.out_dir, std::cout);
     // The scene as given and its overrides, so that `packlab import` rebuilds the same scene.
-    write_file_atomically((dir / resume_scene_file).string(), read_text_file(a.scene_path));
-    write_file_atomically((dir / resume_overrides_file).string(), overrides_text(a.sets));
+    record_run(a.out_dir, a.scene_path, a.sets);
 }
 
 namespace {
@@ -154,10 +147,8 @@ bool deck_finished(const std::string& deck, const std::string& scene_path, const
     std::error_code ec;
     for (const char* f : {resume_scene_file, "final.data", "log.lammps"})
         if (!fs::is_regular_file(d / f, ec)) return false;
-    const std::string recorded_sets =
-        fs::is_regular_file(d / resume_overrides_file, ec) ? read_text_file((d / resume_overrides_file).string()) : "";
-    return read_text_file((d / resume_scene_file).string()) == read_text_file(scene_path) &&
-           recorded_sets == overrides_text(sets) &&
+    const RecordedRun recorded = recorded_run(deck);
+    return read_text_file(recorded.scene_path) == read_text_file(scene_path) && recorded.overrides == sets &&
            read_text_file((d / "log.lammps").string()).find("Total wall time: ") != std::string::npos;
 }
 
@@ -217,13 +208,11 @@ int import_command(const ImportArgs& a, const std::vector<std::string>& plugin_f
     if (!fs::is_regular_file(from / resume_scene_file, ec))
         throw UserError(fmt::format("import: {} is not a folder `packlab export` wrote (no {})", a.from,
                                     resume_scene_file));
-    std::vector<std::string> sets;
-    std::istringstream lines(fs::exists(from / resume_overrides_file, ec) ? read_text_file(from / resume_overrides_file) : "");
-    for (std::string line; std::getline(lines, line);)
-        if (!line.empty()) sets.push_back(line);
+    const RecordedRun recorded = recorded_run(a.from);
+    const std::vector<std::string>& sets = recorded.overrides;
+    const std::string& scene_path = recorded.scene_path;
     Registry registry;
     discover_plugins(plugin_files, registry);
-    const std::string scene_path = (from / resume_scene_file).string();
     const Scene scene = load_scene(scene_path, sets, &registry);
     const RunFolder folder(a.out_dir, a.force ? FolderMode::replace : FolderMode::fresh);
     SceneRunHooks hooks;

@@ -83,10 +83,7 @@ bool run_protocol(const Scene& scene, const Registry& registry, const std::strin
             if (s.find('\n') != std::string::npos)
                 throw UserError(fmt::format("--set '{}': a value with a line break cannot be recorded for --resume; put "
                                             "it in the scene file", s));
-        std::string overrides_text;
-        for (const auto& s : overrides) overrides_text += s + "\n";
-        write_file_atomically((fs::path(out_dir) / resume_scene_file).string(), read_text_file(scene_path));
-        write_file_atomically((fs::path(out_dir) / resume_overrides_file).string(), overrides_text);
+        record_run(out_dir, scene_path, overrides);
     }
     ProtocolContext ctx = protocol_context(scene, registry, out_dir, hooks.log);
     ctx.resume_dir = resume ? out_dir : std::string();
@@ -272,6 +269,13 @@ RecordedRun recorded_run(const std::string& dir) {
             if (!line.empty()) recorded.overrides.push_back(line);
     }
     return recorded;
+}
+
+void record_run(const std::string& dir, const std::string& scene_path, const std::vector<std::string>& overrides) {
+    std::string lines;
+    for (const auto& o : overrides) lines += o + "\n";
+    write_file_atomically((fs::path(dir) / resume_scene_file).string(), read_text_file(scene_path));
+    write_file_atomically((fs::path(dir) / resume_overrides_file).string(), lines);
 }
 
 SceneRunOutcome run_scene(const Scene& scene, const Registry& registry, const std::string& scene_path,

@@ -29,6 +29,9 @@ struct RecordedRun {
     std::vector<std::string> overrides;
 };
 RecordedRun recorded_run(const std::string& dir);
+// Records in `dir` what recorded_run reads back: a byte copy of the scene file and the overrides,
+// one per line. A fresh protocol run and an exported deck both record themselves this way.
+void record_run(const std::string& dir, const std::string& scene_path, const std::vector<std::string>& overrides);
 
 struct SceneRunHooks {
     std::ostream* log = nullptr;                         // the run log (required)
