@@ -68,6 +68,10 @@ foreach(metric coordination density_fluctuation pore_size voronoi)
     endif()
   endif()
 endforeach()
+# The four metrics through `packlab analyze` on a committed packing: invariants, and every scalar
+# against golden results recorded before the register_metric port (a regression guard).
+packlab_add_test(test_metric_golden metrics)
+add_dependencies(test_metric_golden packlab pore_size density_fluctuation voronoi coordination)
 packlab_add_test(test_vem_cli vem)
 add_dependencies(test_vem_cli packlab vem)
 packlab_add_test(test_kernel_cli vem)

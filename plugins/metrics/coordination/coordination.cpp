@@ -6,13 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <set>
 
 #include "packlab/box.hpp"
 #include "packlab/coordination.hpp"
 #include "packlab/error.hpp"
-#include "packlab/plugin.hpp"
+#include "packlab/register_metric.hpp"
 #include "packlab/state.hpp"
 
 namespace packlab::metrics {
@@ -58,18 +57,12 @@ int to_int(std::int64_t value, const char* name) {
 
 }  // namespace
 
-Schema coordination_schema() {
-    Schema s("coordination",
-             "Coordination number of one species: pairs of that species whose centre distance is below "
-             "r_i + r_j + tolerance d_S are contacts (other species are ignored, as if absent); the mean contact "
-             "number with its standard error, the contact-number distribution, rattlers (< 4 contacts), and the "
-             "mean and largest overlap r_i + r_j - d over d_S = 2 r_S. The same code as the VEM stop criterion.");
+void Coordination::parameters(Schema& s) {
     s.add(integer_param("species", 0, "the species whose contacts are counted (0-based index)", 0));
     s.add(real_param("tolerance", 0.0, "d_S",
                      "contact tolerance: a gap smaller than this (in d_S = 2 r_S) still counts as a contact; "
                      "0 = only overlapping pairs",
                      0.0));
-    return s;
 }
 
 Coordination::Coordination(int species, double tolerance) : m_species(species), m_tolerance(tolerance) {
@@ -110,7 +103,7 @@ Result Coordination::compute(const Frame& frame) const {
     const CoordinationResult c = coordination(state, box, m_species, tolerance, 2.0);
 
     Result r;
-    r.metric = "coordination";
+    r.metric = name;
     // Beyond half the box a pair can touch through two periodic images at once; the minimum image
     // counts one contact.
     if (2.0 * rmax + tolerance > 0.5 * box.edge())
@@ -176,14 +169,5 @@ Result Coordination::compute(const Frame& frame) const {
 
 }  // namespace packlab::metrics
 
-namespace {
-void register_coordination(packlab::Registry& registry) {
-    registry.add_metric("coordination", packlab::metrics::coordination_schema(),
-                        [](const packlab::ParamSet& params) -> std::unique_ptr<packlab::Metric> {
-                            return std::make_unique<packlab::metrics::Coordination>(params);
-                        });
-}
-}  // namespace
-
-PACKLAB_PLUGIN("packlab.coordination", "1.0.0",
-               "coordination number, contact-number distribution and overlaps of one species", register_coordination)
+PACKLAB_METRIC_PLUGIN(packlab::metrics::Coordination, "packlab.coordination", "1.0.0",
+                      "coordination number, contact-number distribution and overlaps of one species")

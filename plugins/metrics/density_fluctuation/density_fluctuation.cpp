@@ -6,11 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 
 #include "packlab/box.hpp"
 #include "packlab/error.hpp"
-#include "packlab/plugin.hpp"
+#include "packlab/register_metric.hpp"
 
 namespace packlab::metrics {
 
@@ -26,14 +25,9 @@ int to_int(std::int64_t value, const char* name) {
 
 }  // namespace
 
-Schema density_fluctuation_schema() {
-    Schema s("density_fluctuation",
-             "Density fluctuations (METHOD.md s.4.2): the box is cut into n_c^3 equal cubic cells (grid origin at "
-             "the box origin) for n_c = 2 .. n_c_max; sigma/E of the centre counts per cell (population standard "
-             "deviation) against spacing L/n_c in units of d_S = 2 r_S, and I_df = sum over n_c of sigma/E.");
+void DensityFluctuation::parameters(Schema& s) {
     s.add(integer_param("n_c_max", 33, "largest grid: cells per box edge (the paper uses 33)", 2, max_n_c));
     s.add(integer_param("species", -1, "count only this species' centres (0-based index); -1 = every particle", -1));
-    return s;
 }
 
 DensityFluctuation::DensityFluctuation(int n_c_max, int species) : m_n_c_max(n_c_max), m_species(species) {
@@ -67,7 +61,7 @@ Result DensityFluctuation::compute(const Frame& frame) const {
 
     const double d_s = 2.0 * frame.reference_radius;
     Result r;
-    r.metric = "density_fluctuation";
+    r.metric = name;
     ResultSeries curve;
     curve.name = "fluctuations";
     curve.columns = {"n_c", "spacing_over_dS", "sigma_over_E", "poisson_sigma_over_E"};
@@ -135,15 +129,5 @@ Result DensityFluctuation::compute(const Frame& frame) const {
 
 }  // namespace packlab::metrics
 
-namespace {
-void register_density_fluctuation(packlab::Registry& registry) {
-    registry.add_metric("density_fluctuation", packlab::metrics::density_fluctuation_schema(),
-                        [](const packlab::ParamSet& params) -> std::unique_ptr<packlab::Metric> {
-                            return std::make_unique<packlab::metrics::DensityFluctuation>(params);
-                        });
-}
-}  // namespace
-
-PACKLAB_PLUGIN("packlab.density_fluctuation", "1.0.0",
-               "density fluctuations: sigma/E of centre counts on cubic grids and their sum I_df",
-               register_density_fluctuation)
+PACKLAB_METRIC_PLUGIN(packlab::metrics::DensityFluctuation, "packlab.density_fluctuation", "1.0.0",
+                      "density fluctuations: sigma/E of centre counts on cubic grids and their sum I_df")

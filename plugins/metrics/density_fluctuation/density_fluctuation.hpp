@@ -87,10 +87,15 @@ inline double poisson_sigma_over_e(int n_c, std::int64_t particles) {
     return std::sqrt((cells - 1.0) / static_cast<double>(particles));
 }
 
-Schema density_fluctuation_schema();
-
 class DensityFluctuation : public Metric {
 public:
+    static constexpr const char* name = "density_fluctuation";
+    static constexpr const char* summary =
+        "Density fluctuations (METHOD.md s.4.2): the box is cut into n_c^3 equal cubic cells (grid origin at "
+        "the box origin) for n_c = 2 .. n_c_max; sigma/E of the centre counts per cell (population standard "
+        "deviation) against spacing L/n_c in units of d_S = 2 r_S, and I_df = sum over n_c of sigma/E.";
+    // n_c_max, species (register_metric reads them from here).
+    static void parameters(Schema& schema);
     // n_c_max >= 2; species = -1 counts every particle, else only that species' centres.
     DensityFluctuation(int n_c_max, int species);
     explicit DensityFluctuation(const ParamSet& params);

@@ -6,13 +6,12 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
-#include <memory>
 #include <vector>
 
 #include "erfc_fit.hpp"
 #include "packlab/nearest_surface.hpp"
 #include "packlab/error.hpp"
-#include "packlab/plugin.hpp"
+#include "packlab/register_metric.hpp"
 #include "packlab/random.hpp"
 
 namespace packlab::metrics {
@@ -85,11 +84,7 @@ constexpr const char* kWhich =
 
 }  // namespace
 
-Schema pore_size_schema() {
-    Schema s("pore_size",
-             "Pore-size distribution by Monte Carlo: P(r_P > r), the fraction of random pore-space points whose "
-             "nearest particle surface is farther than r (Torquato's nearest-surface pore size, not Gelb-Gubbins), "
-             "fitted with 1 - erf((r/r_S - b)/(a sqrt 2)); Monte Carlo errors of a and b by batch means");
+void PoreSize::parameters(Schema& s) {
     s.add(integer_param("samples", 1000000, "uniform random points in the box", 1, 1e9))
         .add(integer_param("seed", 1, "seed of the sample points (any thread count gives the same result)", 0))
         .add(integer_param("grid_points", 50, "points of the P(r_P > r) grid, uniform in r from 0 to grid_max", 5,
@@ -100,7 +95,6 @@ Schema pore_size_schema() {
                         0.0))
         .add(integer_param("batches", 20, "independent batches of the samples for the Monte Carlo errors of a and b",
                            2, 1000));
-    return s;
 }
 
 PoreSize::PoreSize(PoreSizeOptions options) : m_options(options) { check_options(m_options); }
@@ -264,7 +258,7 @@ Result PoreSize::compute(const Frame& frame) const {
         samples, n_batches, n_batches);
 
     Result res;
-    res.metric = "pore_size";
+    res.metric = name;
     res.scalars.push_back({"a", fit.a, a_error, "r_S",
                            fmt::format("width of the erfc fit {} to P(r_P > r) on {}; {}; the least-squares covariance "
                                        "error ({:.3g}) ignores the correlation of the cumulative curve's points and is "
@@ -330,14 +324,5 @@ Result PoreSize::compute(const Frame& frame) const {
 
 }  // namespace packlab::metrics
 
-namespace {
-void register_pore_size(packlab::Registry& registry) {
-    registry.add_metric("pore_size", packlab::metrics::pore_size_schema(), [](const packlab::ParamSet& params) {
-        return std::make_unique<packlab::metrics::PoreSize>(params);
-    });
-}
-}  // namespace
-
-PACKLAB_PLUGIN("packlab.pore_size", "1.0.0",
-               "pore-size distribution (Torquato's exclusion probability) by Monte Carlo, with the erfc fit",
-               register_pore_size)
+PACKLAB_METRIC_PLUGIN(packlab::metrics::PoreSize, "packlab.pore_size", "1.0.0",
+                      "pore-size distribution (Torquato's exclusion probability) by Monte Carlo, with the erfc fit")

@@ -16,11 +16,15 @@ struct PoreSizeOptions {
     int batches = 20;                // independent batches for the Monte Carlo errors of a and b
 };
 
-// Parameters: samples, seed, grid_points, grid_max, batches (see README.md).
-Schema pore_size_schema();
-
 class PoreSize : public Metric {
 public:
+    static constexpr const char* name = "pore_size";
+    static constexpr const char* summary =
+        "Pore-size distribution by Monte Carlo: P(r_P > r), the fraction of random pore-space points whose "
+        "nearest particle surface is farther than r (Torquato's nearest-surface pore size, not Gelb-Gubbins), "
+        "fitted with 1 - erf((r/r_S - b)/(a sqrt 2)); Monte Carlo errors of a and b by batch means";
+    // samples, seed, grid_points, grid_max, batches (see README.md; register_metric reads them here).
+    static void parameters(Schema& schema);
     explicit PoreSize(const ParamSet& params);
     // Throws UserError for options outside the schema's ranges.
     explicit PoreSize(PoreSizeOptions options);

@@ -4,11 +4,10 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <memory>
 #include <numbers>
 
 #include "packlab/error.hpp"
-#include "packlab/plugin.hpp"
+#include "packlab/register_metric.hpp"
 
 namespace packlab::metrics {
 
@@ -22,13 +21,7 @@ int to_bins(std::int64_t value) {
 
 }  // namespace
 
-Schema voronoi_schema() {
-    Schema s("voronoi",
-             "Voronoi volumes (METHOD.md s.4.3): periodic Voronoi cells (equal spheres) or radical/Laguerre cells "
-             "(unequal spheres) from CGAL's periodic triangulations; free volume V_f = V - 1.325 V_sphere; "
-             "nu = V_f / mean(V_f) over the cells with V_f > 0; k of the k-gamma distribution "
-             "f(nu; k) = k^k / Gamma(k) nu^(k-1) exp(-k nu) (Aste and Di Matteo 2008) by a least-squares fit to the "
-             "histogram, by moments and by maximum likelihood. Larger k = more homogeneous.");
+void Voronoi::parameters(Schema& s) {
     s.add(integer_param("bins", 30, "histogram bins of nu on [0, nu_max] for the k-gamma fit", 3, 1000000));
     s.add(real_param("nu_max", 0.0, "1", "upper end of the nu histogram; 0 = automatic (the 99.9th percentile of nu)",
                      0.0));
@@ -36,7 +29,6 @@ Schema voronoi_schema() {
                        "auto: voronoi when every radius is equal (1e-12 relative), radical otherwise; voronoi: closest "
                        "centre; radical: smallest power distance |x - c|^2 - r^2",
                        {"auto", "voronoi", "radical"}));
-    return s;
 }
 
 Voronoi::Voronoi(int bins, double nu_max, Tessellation tessellation)
@@ -59,7 +51,7 @@ Result Voronoi::compute(const Frame& frame) const {
     const CellVolumes cells = tessellate(frame, m_tessellation);
 
     Result r;
-    r.metric = "voronoi";
+    r.metric = name;
     double sum = 0.0;
     for (double v : cells.volume) sum += v;
     const double sum_error = std::abs(sum - box_volume) / box_volume;
@@ -204,15 +196,5 @@ Result Voronoi::compute(const Frame& frame) const {
 
 }  // namespace packlab::metrics
 
-namespace {
-void register_voronoi(packlab::Registry& registry) {
-    registry.add_metric("voronoi", packlab::metrics::voronoi_schema(),
-                        [](const packlab::ParamSet& params) -> std::unique_ptr<packlab::Metric> {
-                            return std::make_unique<packlab::metrics::Voronoi>(params);
-                        });
-}
-}  // namespace
-
-PACKLAB_PLUGIN("packlab.voronoi", "1.0.0",
-               "Voronoi / radical cell volumes (CGAL, periodic) and the k-gamma distribution of free volumes",
-               register_voronoi)
+PACKLAB_METRIC_PLUGIN(packlab::metrics::Voronoi, "packlab.voronoi", "1.0.0",
+                      "Voronoi / radical cell volumes (CGAL, periodic) and the k-gamma distribution of free volumes")

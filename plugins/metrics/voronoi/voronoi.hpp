@@ -11,10 +11,17 @@ namespace packlab::metrics {
 // V_min = 1.325 V_sphere: the regular dodecahedron circumscribing the sphere (METHOD.md s.4.3).
 constexpr double min_cell_over_sphere = 1.325;
 
-Schema voronoi_schema();
-
 class Voronoi : public Metric {
 public:
+    static constexpr const char* name = "voronoi";
+    static constexpr const char* summary =
+        "Voronoi volumes (METHOD.md s.4.3): periodic Voronoi cells (equal spheres) or radical/Laguerre cells "
+        "(unequal spheres) from CGAL's periodic triangulations; free volume V_f = V - 1.325 V_sphere; "
+        "nu = V_f / mean(V_f) over the cells with V_f > 0; k of the k-gamma distribution "
+        "f(nu; k) = k^k / Gamma(k) nu^(k-1) exp(-k nu) (Aste and Di Matteo 2008) by a least-squares fit to the "
+        "histogram, by moments and by maximum likelihood. Larger k = more homogeneous.";
+    // bins, nu_max, tessellation (register_metric reads them from here).
+    static void parameters(Schema& schema);
     // bins >= 3; nu_max >= 0 (0 = automatic, the 99.9th percentile of nu).
     Voronoi(int bins, double nu_max, Tessellation tessellation);
     explicit Voronoi(const ParamSet& params);
