@@ -31,6 +31,8 @@ add_library(packlab_core SHARED
   src/provenance.cpp
   src/plugin_loader.cpp
   src/least_squares.cpp
+  src/erfc_fit.cpp
+  src/k_gamma.cpp
   src/study_fits.cpp
 )
 # The vector force kernels are compiled for their instruction sets alone and chosen at run time
@@ -52,8 +54,8 @@ target_link_libraries(packlab_core PRIVATE ${CMAKE_DL_LIBS})
 # run.json is patched (its state) with every other key kept: a JSON parser, header-only, private.
 find_package(nlohmann_json REQUIRED)
 target_link_libraries(packlab_core PRIVATE nlohmann_json::nlohmann_json)
-# Nonlinear least squares (src/least_squares.cpp: the metrics' and the study's fits): GSL, private
-# (no GSL type in a core header).
+# Nonlinear least squares (src/least_squares.cpp: the metrics' and the study's fits) and the k-gamma
+# functions (src/k_gamma.cpp: lngamma, psi): GSL, private (no GSL type in a core header).
 find_package(GSL REQUIRED)
 target_link_libraries(packlab_core PRIVATE GSL::gsl)
 # Where the loader looks by default (see default_plugin_dir() in src/plugin_loader.cpp): the

@@ -1,5 +1,6 @@
 # GoogleTest suites, one executable per file, registered with CTest under a label.
 find_package(GTest REQUIRED)
+find_package(GSL REQUIRED)
 include(GoogleTest)
 
 # packlab_add_test(NAME LABEL [EXTRA SOURCES...]): tests/<dir>/NAME.cpp linked with packlab_core.
@@ -20,6 +21,8 @@ endfunction()
 
 packlab_add_test(test_packing_io unit)
 packlab_add_test(test_schema unit)
+# The SDK's fit and unit helpers against analytic cases (erfc_fit, k_gamma, least_squares, frame_units).
+packlab_add_test(test_sdk_helpers unit)
 packlab_add_test(test_contact physics)
 packlab_add_test(test_conservation physics)
 packlab_add_test(test_neighbor_list physics)
@@ -61,7 +64,7 @@ foreach(metric coordination density_fluctuation pore_size voronoi)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/metrics/test_${metric}.cpp AND TARGET ${metric})
     packlab_add_test(test_${metric} metrics)
     target_compile_definitions(test_${metric} PRIVATE PACKLAB_PLUGIN_OUTPUT_DIR="${PACKLAB_PLUGIN_OUTPUT_DIR}")
-    target_link_libraries(test_${metric} PRIVATE packlab_metrics_common)
+    target_link_libraries(test_${metric} PRIVATE GSL::gsl)  # reference densities (gsl_ran_gamma_pdf)
     add_dependencies(test_${metric} ${metric})
     if(TARGET packlab_${metric}_core)  # a metric's internals in a static library (voronoi)
       target_link_libraries(test_${metric} PRIVATE packlab_${metric}_core)
@@ -125,7 +128,7 @@ packlab_add_test(test_hard_engine hard)
 if(TARGET voronoi AND TARGET pore_size)
   packlab_add_test(test_hard_voronoi_fits hard)
   target_compile_definitions(test_hard_voronoi_fits PRIVATE PACKLAB_PLUGIN_OUTPUT_DIR="${PACKLAB_PLUGIN_OUTPUT_DIR}")
-  target_link_libraries(test_hard_voronoi_fits PRIVATE packlab_metrics_common packlab_voronoi_core)
+  target_link_libraries(test_hard_voronoi_fits PRIVATE packlab_voronoi_core)
   add_dependencies(test_hard_voronoi_fits voronoi pore_size)
 endif()
 

@@ -11,7 +11,7 @@
 #include <toml++/toml.h>
 #include <vector>
 
-#include "../../plugins/metrics/pore_size/erfc_fit.hpp"
+#include "packlab/erfc_fit.hpp"
 #include "packlab/nearest_surface.hpp"
 #include "packlab/box.hpp"
 #include "packlab/error.hpp"
@@ -216,9 +216,9 @@ TEST(PoreSizeErfcFit, RecoversSyntheticParameters) {
             // Box-Muller: one standard normal from two uniforms.
             const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
             const double g = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-            p.push_back(metrics::erfc_exclusion_model(xv, a_true, b_true) + noise * g);
+            p.push_back(packlab::erfc_exclusion_model(xv, a_true, b_true) + noise * g);
         }
-        const metrics::ErfcFit f = metrics::fit_erfc_exclusion(x, p, 0.3, 0.0);
+        const packlab::ErfcFit f = packlab::fit_erfc_exclusion(x, p, 0.3, 0.0);
         ASSERT_NEAR(f.a, a_true, 5.0 * f.a_fit_error);
         ASSERT_NEAR(f.b, b_true, 5.0 * f.b_fit_error);
         EXPECT_GT(f.r2, 0.99);
@@ -237,8 +237,8 @@ TEST(PoreSizeErfcFit, RecoversSyntheticParameters) {
 
 // Degenerate fits: fewer points than parameters + 1, or a flat curve, are NumericalErrors.
 TEST(PoreSizeErfcFit, DegenerateDataIsANumericalError) {
-    EXPECT_THROW(metrics::fit_erfc_exclusion({0.0, 1.0}, {1.0, 0.5}, 0.3, 0.0), NumericalError);
-    EXPECT_THROW(metrics::fit_erfc_exclusion({0.0, 1.0, 2.0, 3.0}, {1.0, 1.0, 1.0, 1.0}, 0.3, 0.0), NumericalError);
+    EXPECT_THROW(packlab::fit_erfc_exclusion({0.0, 1.0}, {1.0, 0.5}, 0.3, 0.0), NumericalError);
+    EXPECT_THROW(packlab::fit_erfc_exclusion({0.0, 1.0, 2.0, 3.0}, {1.0, 1.0, 1.0, 1.0}, 0.3, 0.0), NumericalError);
 }
 
 // The reported Monte Carlo error of a (batch means) must be the real scatter of a between
@@ -371,7 +371,7 @@ TEST(PoreSizeMetric, ResultContractAndUnits) {
     EXPECT_EQ(f.errors[0], error(res, "a"));
     ASSERT_EQ(f.curve.size(), rows.size());
     for (std::size_t k = 0; k < rows.size(); ++k)
-        EXPECT_DOUBLE_EQ(f.curve[k], metrics::erfc_exclusion_model(rows[k][0], f.parameters[0], f.parameters[1]));
+        EXPECT_DOUBLE_EQ(f.curve[k], packlab::erfc_exclusion_model(rows[k][0], f.parameters[0], f.parameters[1]));
 
     Frame scaled = frame;
     const double c = 1e-6;

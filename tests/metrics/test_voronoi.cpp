@@ -319,11 +319,11 @@ TEST(KGamma, SyntheticSamplesRecoverK) {
     for (double k : {5.0, 12.0}) {
         // An arbitrary scale: nu normalises it away (V_f in m^3 of a millimetre grain).
         const auto vf = gamma_samples(k, 3.7e-10, 20000, 31 + static_cast<unsigned long>(k));
-        const auto nu = metrics::normalised_free_volumes(vf);
-        const auto mom = metrics::k_moments(nu);
-        const auto mle = metrics::k_mle(nu);
-        const auto hist = metrics::nu_histogram(nu, 30, 0.0);
-        const auto fit = metrics::fit_k_gamma(hist, mle.value);
+        const auto nu = packlab::normalised_free_volumes(vf);
+        const auto mom = packlab::k_moments(nu);
+        const auto mle = packlab::k_mle(nu);
+        const auto hist = packlab::nu_histogram(nu, 30, 0.0);
+        const auto fit = packlab::fit_k_gamma(hist, mle.value);
         EXPECT_NEAR(mom.value, k, 4 * mom.error) << k;
         EXPECT_NEAR(mle.value, k, 4 * mle.error) << k;
         EXPECT_NEAR(fit.k, k, 4 * fit.error) << k;
@@ -346,9 +346,9 @@ TEST(KGamma, ReportedErrorsMatchTheSpreadOverSeeds) {
     const int seeds = 300;
     std::vector<double> mom, mle, fit, mom_err, mle_err, fit_err;
     for (int s = 0; s < seeds; ++s) {
-        const auto nu = metrics::normalised_free_volumes(gamma_samples(k, 1.0, 5000, 100 + s));
-        const auto a = metrics::k_moments(nu), b = metrics::k_mle(nu);
-        const auto c = metrics::fit_k_gamma(metrics::nu_histogram(nu, 30, 0.0), b.value);
+        const auto nu = packlab::normalised_free_volumes(gamma_samples(k, 1.0, 5000, 100 + s));
+        const auto a = packlab::k_moments(nu), b = packlab::k_mle(nu);
+        const auto c = packlab::fit_k_gamma(packlab::nu_histogram(nu, 30, 0.0), b.value);
         mom.push_back(a.value);
         mom_err.push_back(a.error);
         mle.push_back(b.value);
@@ -379,25 +379,25 @@ TEST(KGamma, ReportedErrorsMatchTheSpreadOverSeeds) {
 
 TEST(KGamma, DegenerateInputsAreClearErrors) {
     // Equal free volumes (a lattice): k = 1 / var(nu) is infinite.
-    EXPECT_THROW(metrics::normalised_free_volumes(std::vector<double>(100, 2.5e-9)), NumericalError);
-    EXPECT_THROW(metrics::normalised_free_volumes({1.0, 2.0}), NumericalError);  // too few cells
-    EXPECT_THROW(metrics::k_moments(std::vector<double>(10, 1.0)), NumericalError);
-    EXPECT_THROW(metrics::k_mle(std::vector<double>(10, 1.0)), NumericalError);
+    EXPECT_THROW(packlab::normalised_free_volumes(std::vector<double>(100, 2.5e-9)), NumericalError);
+    EXPECT_THROW(packlab::normalised_free_volumes({1.0, 2.0}), NumericalError);  // too few cells
+    EXPECT_THROW(packlab::k_moments(std::vector<double>(10, 1.0)), NumericalError);
+    EXPECT_THROW(packlab::k_mle(std::vector<double>(10, 1.0)), NumericalError);
     // Two distinct values: only 2 non-empty bins, no shape to fit.
     std::vector<double> two(50, 0.5);
     two.insert(two.end(), 50, 1.5);
-    EXPECT_THROW(metrics::nu_histogram(two, 30, 0.0), NumericalError);
-    EXPECT_THROW(metrics::nu_histogram(two, 1, 2.0), UserError);  // a single bin
-    EXPECT_THROW(metrics::nu_histogram(two, 30, -1.0), UserError);
+    EXPECT_THROW(packlab::nu_histogram(two, 30, 0.0), NumericalError);
+    EXPECT_THROW(packlab::nu_histogram(two, 1, 2.0), UserError);  // a single bin
+    EXPECT_THROW(packlab::nu_histogram(two, 30, -1.0), UserError);
     // Everything above nu_max: no non-empty bin.
-    EXPECT_THROW(metrics::nu_histogram(gamma_samples(5, 1, 1000, 7), 30, 1e-6), NumericalError);
+    EXPECT_THROW(packlab::nu_histogram(gamma_samples(5, 1, 1000, 7), 30, 1e-6), NumericalError);
 }
 
 TEST(KGamma, DensityIsTheGammaDensityOfMeanOne) {
     // f(nu; k) = k^k / Gamma(k) nu^(k-1) exp(-k nu) = GSL's gamma pdf with shape k, scale 1/k.
     for (double k : {0.7, 1.0, 5.0, 12.0, 80.0})
         for (double nu : {0.05, 0.5, 1.0, 1.7, 3.0})
-            EXPECT_NEAR(metrics::k_gamma_density(nu, k), gsl_ran_gamma_pdf(nu, k, 1.0 / k),
+            EXPECT_NEAR(packlab::k_gamma_density(nu, k), gsl_ran_gamma_pdf(nu, k, 1.0 / k),
                         1e-11 * std::max(1.0, gsl_ran_gamma_pdf(nu, k, 1.0 / k)));
 }
 

@@ -1,6 +1,6 @@
 // Nonlinear least squares (GSL's trust-region solver, gsl_multifit_nlinear) with parameter
-// standard errors, their covariance and R^2: the one implementation behind the metric plugins'
-// fits (pore-size erfc, Voronoi k-gamma) and the study's fits (study_fits.hpp).
+// standard errors, their covariance and R^2: the one implementation behind the SDK's fits
+// (erfc_fit.hpp, k_gamma.hpp), any plugin's own models and the study's fits (study_fits.hpp).
 #pragma once
 #include <cstddef>
 #include <functional>

@@ -7,6 +7,9 @@
 #include <fmt/format.h>
 #include <map>
 
+#include "packlab/erfc_fit.hpp"
+#include "packlab/k_gamma.hpp"
+
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
@@ -109,19 +112,20 @@ std::pair<int, int> view_pixels(vtkContextView* view) {
 }  // namespace
 
 std::vector<double> evaluate_fit(const ResultFit& fit, const std::vector<double>& x) {
-    const bool erfc = fit.name == "erfc" || fit.model.find("erf(") != std::string::npos;
-    const bool kgamma = fit.name == "k_gamma" || fit.model.find("Gamma(k)") != std::string::npos;
+    // The SDK's models (packlab/erfc_fit.hpp, packlab/k_gamma.hpp), known by the model text they
+    // write into ResultFit::model, so any plugin that fits them is drawn alike.
+    const bool erfc = fit.model == erfc_exclusion_model_text || fit.name == "erfc";
+    const bool kgamma = fit.model == k_gamma_model_text || fit.name == "k_gamma";
     std::vector<double> y;
     bool ok = true;
     if (erfc) {
         const double a = parameter(fit, "a", 0, ok), b = parameter(fit, "b", 1, ok);
         if (!ok) return {};
-        for (double v : x) y.push_back(1.0 - std::erf((v - b) / (a * std::sqrt(2.0))));
+        for (double v : x) y.push_back(erfc_exclusion_model(v, a, b));
     } else if (kgamma) {
         const double k = parameter(fit, "k", 0, ok);
         if (!ok) return {};
-        const double log_norm = k * std::log(k) - std::lgamma(k);
-        for (double v : x) y.push_back(v > 0.0 ? std::exp(log_norm + (k - 1.0) * std::log(v) - k * v) : 0.0);
+        for (double v : x) y.push_back(k_gamma_density(v, k));
     }
     return y;
 }

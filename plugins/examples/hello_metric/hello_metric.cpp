@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "packlab/error.hpp"
+#include "packlab/frame_units.hpp"
 #include "packlab/metric.hpp"
 #include "packlab/register_metric.hpp"
 
@@ -25,6 +26,8 @@ public:
 
     // compute() may run on any thread and must not change the metric: keep state in locals.
     packlab::Result compute(const packlab::Frame& frame) const override {
+        // SI in, r_S out: FrameUnits refuses an r_S that is no length, naming the metric.
+        const packlab::FrameUnits units(frame, name);
         const std::size_t n = frame.size();
         if (n < 2) throw packlab::UserError("hello_radius needs at least 2 particles for a standard error");
         double sum = 0.0, lo = frame.radius[0], hi = frame.radius[0];
@@ -40,8 +43,7 @@ public:
 
         packlab::Result result;
         result.metric = name;  // the registered name (packlab checks it; empty = filled in)
-        const double rs = frame.reference_radius;
-        result.scalars.push_back({"mean_radius", mean / rs, std::sqrt(var / static_cast<double>(n)) / rs, "r_S",
+        result.scalars.push_back({"mean_radius", units.to_r_s(mean), units.to_r_s(std::sqrt(var / static_cast<double>(n))), "r_S",
                                   "mean particle radius; error: standard error of the mean"});
         result.scalars.push_back({"particles", static_cast<double>(n), 0.0, "1", "particles measured (exact)"});
 
@@ -54,7 +56,7 @@ public:
             counts[k] += 1.0;
         }
         for (std::size_t k = 0; k < counts.size(); ++k)
-            histogram.rows.push_back({(lo + (static_cast<double>(k) + 0.5) * width) / rs, counts[k]});
+            histogram.rows.push_back({units.to_r_s(lo + (static_cast<double>(k) + 0.5) * width), counts[k]});
         result.series.push_back(std::move(histogram));
         if (hi == lo) result.warnings.push_back("all radii are equal: the histogram has one filled bin");
         return result;

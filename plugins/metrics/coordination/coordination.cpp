@@ -11,6 +11,7 @@
 #include "packlab/box.hpp"
 #include "packlab/coordination.hpp"
 #include "packlab/error.hpp"
+#include "packlab/frame_units.hpp"
 #include "packlab/register_metric.hpp"
 #include "packlab/state.hpp"
 
@@ -22,9 +23,8 @@ namespace {
 // coordination() work in. Only positions, radii, species and ids are filled: coordination()
 // reads nothing else. Centres are wrapped again because the cell list and the minimum image need
 // [0, L), and a hand-built Frame may not honour it.
-State state_from_frame(const Frame& frame) {
-    const double r_s = frame.reference_radius;
-    const PeriodicBox box(frame.box_edge / r_s);
+State state_from_frame(const Frame& frame, const FrameUnits& units) {
+    const PeriodicBox box(units.to_r_s(frame.box_edge));
     State s;
     const std::size_t n = frame.size();
     if (frame.y.size() != n || frame.z.size() != n || frame.radius.size() != n || frame.species.size() != n)
@@ -37,10 +37,10 @@ State state_from_frame(const Frame& frame) {
         if (!(frame.radius[i] > 0) || !std::isfinite(frame.radius[i]))
             throw UserError(fmt::format("coordination: particle {} has radius {}, not a positive number", i,
                                         frame.radius[i]));
-        s.x[i] = box.wrap(frame.x[i] / r_s);
-        s.y[i] = box.wrap(frame.y[i] / r_s);
-        s.z[i] = box.wrap(frame.z[i] / r_s);
-        s.radius[i] = frame.radius[i] / r_s;
+        s.x[i] = box.wrap(units.to_r_s(frame.x[i]));
+        s.y[i] = box.wrap(units.to_r_s(frame.y[i]));
+        s.z[i] = box.wrap(units.to_r_s(frame.z[i]));
+        s.radius[i] = units.to_r_s(frame.radius[i]);
         s.mass[i] = s.inv_mass[i] = 1.0;
         s.species[i] = frame.species[i];
         s.id[i] = i < frame.id.size() ? frame.id[i] : static_cast<std::int64_t>(i) + 1;
@@ -77,13 +77,11 @@ Coordination::Coordination(const ParamSet& params)
     : Coordination(to_int(params.integer("species"), "species"), params.real("tolerance")) {}
 
 Result Coordination::compute(const Frame& frame) const {
-    if (!(frame.reference_radius > 0) || !std::isfinite(frame.reference_radius))
-        throw UserError(fmt::format("coordination: the reference radius r_S = {} is not a positive number",
-                                    frame.reference_radius));
+    const FrameUnits units(frame, name);
     if (!(frame.box_edge > 0) || !std::isfinite(frame.box_edge))
         throw UserError(fmt::format("coordination: the box edge {} is not a positive number", frame.box_edge));
-    const State state = state_from_frame(frame);
-    const PeriodicBox box(frame.box_edge / frame.reference_radius);
+    const State state = state_from_frame(frame, units);
+    const PeriodicBox box(units.to_r_s(frame.box_edge));
 
     double rmax = 0.0;
     std::set<int> present;

@@ -9,6 +9,7 @@
 
 #include "packlab/box.hpp"
 #include "packlab/error.hpp"
+#include "packlab/frame_units.hpp"
 #include "packlab/register_metric.hpp"
 
 namespace packlab::metrics {
@@ -43,9 +44,7 @@ DensityFluctuation::DensityFluctuation(const ParamSet& params)
     : DensityFluctuation(to_int(params.integer("n_c_max"), "n_c_max"), to_int(params.integer("species"), "species")) {}
 
 Result DensityFluctuation::compute(const Frame& frame) const {
-    if (!(frame.reference_radius > 0) || !std::isfinite(frame.reference_radius))
-        throw UserError(fmt::format("density_fluctuation: the reference radius r_S = {} is not a positive number",
-                                    frame.reference_radius));
+    const FrameUnits units(frame, name);
     std::vector<double> x, y, z;
     for (std::size_t i = 0; i < frame.size(); ++i)
         if (m_species < 0 || frame.species[i] == m_species) {
@@ -59,7 +58,7 @@ Result DensityFluctuation::compute(const Frame& frame) const {
                                     m_species < 0 ? std::string("the packing") : fmt::format("species {}", m_species),
                                     n));
 
-    const double d_s = 2.0 * frame.reference_radius;
+    const double d_s = units.d_s();
     Result r;
     r.metric = name;
     ResultSeries curve;
@@ -74,7 +73,7 @@ Result DensityFluctuation::compute(const Frame& frame) const {
         const GridCounts g = count_grid(x, y, z, frame.box_edge, n_c);
         const double poisson = poisson_sigma_over_e(n_c, n);
         const double spacing = frame.box_edge / n_c;
-        curve.rows.push_back({static_cast<double>(n_c), spacing / d_s, g.sigma_over_e, poisson});
+        curve.rows.push_back({static_cast<double>(n_c), units.to_d_s(spacing), g.sigma_over_e, poisson});
         i_df += g.sigma_over_e;
         i_df_poisson += poisson;
         // A cell whose diagonal sqrt(3) L/n_c is shorter than d_S holds at most one centre of

@@ -1,3 +1,2 @@
 # Torquato's pore-size distribution by Monte Carlo (METHOD.md s.4.1) as a metric plugin: pore_size.packlab.so.
 packlab_add_plugin(pore_size pore_size.cpp)
-target_link_libraries(pore_size PRIVATE packlab_metrics_common)

@@ -8,9 +8,10 @@
 #include <limits>
 #include <vector>
 
-#include "erfc_fit.hpp"
-#include "packlab/nearest_surface.hpp"
+#include "packlab/erfc_fit.hpp"
 #include "packlab/error.hpp"
+#include "packlab/frame_units.hpp"
+#include "packlab/nearest_surface.hpp"
 #include "packlab/register_metric.hpp"
 #include "packlab/random.hpp"
 
@@ -57,9 +58,7 @@ void check_frame(const Frame& f) {
         throw UserError("pore_size: the frame's coordinate and radius columns differ in length");
     if (!(f.box_edge > 0.0) || !std::isfinite(f.box_edge))
         throw UserError(fmt::format("pore_size: the box edge {} is not a positive number", f.box_edge));
-    if (!(f.reference_radius > 0.0) || !std::isfinite(f.reference_radius))
-        throw UserError(fmt::format("pore_size: the reference radius r_S = {} is not a positive number",
-                                    f.reference_radius));
+    (void)FrameUnits(f, "pore_size");  // refuses an r_S that is no length
     for (std::size_t i = 0; i < n; ++i) {
         if (!(f.radius[i] >= 0.0) || !std::isfinite(f.radius[i]))
             throw UserError(fmt::format("pore_size: particle {} has radius {}", i, f.radius[i]));
@@ -119,18 +118,18 @@ Result PoreSize::compute(const Frame& frame) const {
     const PoreSizeOptions& o = m_options;
 
     // Work in units of r_S: distances come out as r / r_S directly.
-    const double rs = frame.reference_radius;
-    const double edge = frame.box_edge / rs;
+    const FrameUnits units(frame, name);
+    const double edge = units.to_r_s(frame.box_edge);
     const std::size_t n = frame.size();
     std::vector<double> x(n), y(n), z(n), r(n);
     const PeriodicBox box(edge);
     for (std::size_t i = 0; i < n; ++i) {
         // wrap: a frame built by hand may hold unwrapped centres, and dividing by r_S can round a
         // coordinate just below L up to L.
-        x[i] = box.wrap(frame.x[i] / rs);
-        y[i] = box.wrap(frame.y[i] / rs);
-        z[i] = box.wrap(frame.z[i] / rs);
-        r[i] = frame.radius[i] / rs;
+        x[i] = box.wrap(units.to_r_s(frame.x[i]));
+        y[i] = box.wrap(units.to_r_s(frame.y[i]));
+        z[i] = box.wrap(units.to_r_s(frame.z[i]));
+        r[i] = units.to_r_s(frame.radius[i]);
     }
     const NearestSurface surface(edge, x, y, z, r);
 
@@ -229,7 +228,7 @@ Result PoreSize::compute(const Frame& frame) const {
     }
 
     // The fit on all samples; for a half-Gaussian (b = 0) the mean distance is a sqrt(2 / pi).
-    const ErfcFit fit = fit_erfc_exclusion(grid, p, mean * std::sqrt(M_PI / 2.0), 0.0);
+    const ErfcFit fit = fit_erfc_exclusion(grid, p, mean * std::sqrt(M_PI / 2.0), 0.0, "pore_size erfc fit");
 
     // Batch means: the same fit on each batch's own curve (same grid); the spread of the batch
     // values over sqrt(batches) is the Monte Carlo standard error of the all-sample value.
@@ -263,11 +262,11 @@ Result PoreSize::compute(const Frame& frame) const {
                            fmt::format("width of the erfc fit {} to P(r_P > r) on {}; {}; the least-squares covariance "
                                        "error ({:.3g}) ignores the correlation of the cumulative curve's points and is "
                                        "not reported. Pore size: {}",
-                                       erfc_exclusion_formula(), grid_text, mc_error_text, fit.a_fit_error, kWhich)});
+                                       erfc_exclusion_formula, grid_text, mc_error_text, fit.a_fit_error, kWhich)});
     res.scalars.push_back({"b", fit.b, b_error, "r_S",
                            fmt::format("offset of the erfc fit {}; {}; (least-squares covariance error {:.3g}, not "
                                        "reported)",
-                                       erfc_exclusion_formula(), mc_error_text, fit.b_fit_error)});
+                                       erfc_exclusion_formula, mc_error_text, fit.b_fit_error)});
     res.scalars.push_back({"r2", fit.r2, 0.0, "1",
                            "R^2 = 1 - SS_res / SS_tot of the erfc fit on the grid (error not estimated)"});
     res.scalars.push_back({"pore_fraction", pore_fraction, pore_fraction_error, "1",
@@ -303,7 +302,7 @@ Result PoreSize::compute(const Frame& frame) const {
     f.series = "exclusion_probability";
     f.x_column = "r_over_rS";
     f.y_column = "P";
-    f.model = "1 - erf((x - b) / (a sqrt 2))";
+    f.model = erfc_exclusion_model_text;
     f.parameter_names = {"a", "b"};
     f.parameters = {fit.a, fit.b};
     f.errors = {a_error, b_error};

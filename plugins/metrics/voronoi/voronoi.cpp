@@ -113,7 +113,7 @@ Result Voronoi::compute(const Frame& frame) const {
             "beyond what the estimators resolve)",
             what, nu.size(), spread < 1.0 ? "nearly identical" : "extremely spread", spread, 1.0 / (spread * spread)));
     };
-    Estimate moments, mle;
+    KEstimate moments, mle;
     NuHistogram hist;
     KGammaFit fit;
     try {
@@ -184,7 +184,7 @@ Result Voronoi::compute(const Frame& frame) const {
     kg.series = "histogram";
     kg.x_column = "nu_center";
     kg.y_column = "density";
-    kg.model = "k^k / Gamma(k) * nu^(k-1) * exp(-k * nu)";
+    kg.model = k_gamma_model_text;
     kg.parameter_names = {"k"};
     kg.parameters = {fit.k};
     kg.errors = {fit.error};

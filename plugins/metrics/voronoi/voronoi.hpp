@@ -1,7 +1,7 @@
 // The Voronoi-volume measure of heterogeneity (METHOD.md s.4.3): periodic Voronoi or radical cells,
 // free volumes V - 1.325 V_sphere, and the k of the k-gamma distribution of nu = V_f / mean(V_f).
 #pragma once
-#include "k_gamma.hpp"
+#include "packlab/k_gamma.hpp"
 #include "packlab/metric.hpp"
 #include "packlab/schema.hpp"
 #include "voronoi_cells.hpp"

@@ -68,10 +68,10 @@ ChartOptions chart_options_for_series(const Result& result, const std::string& s
 // GUI's Compare view): the first whose hints say headline, else the first; "" when it has none.
 std::string headline_series(const Result& result);
 
-// The fitted model at each x for the known models: erfc ("1 - erf((x - b) / (a sqrt 2))",
-// parameters a, b) and k-gamma ("k^k / Gamma(k) * nu^(k-1) * exp(-k * nu)", parameter k; 0 for
-// x <= 0). Recognised by ResultFit::name ("erfc", "k_gamma") or the model text. Empty for an
-// unknown model or missing parameters.
+// The fitted model at each x for the SDK's models, by their one implementation: erfc
+// (packlab/erfc_fit.hpp, erfc_exclusion_model_text, parameters a, b) and k-gamma
+// (packlab/k_gamma.hpp, k_gamma_model_text, parameter k; 0 for x <= 0). Recognised by the model
+// text or by ResultFit::name ("erfc", "k_gamma"). Empty for an unknown model or missing parameters.
 std::vector<double> evaluate_fit(const ResultFit& fit, const std::vector<double>& x);
 
 // Result{metric "vem", series "history"} from a VEM history.csv: columns cycle (row number, 0..),

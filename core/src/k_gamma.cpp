@@ -1,5 +1,6 @@
-// k-gamma statistics of normalised free volumes: GSL's lngamma, psi and psi_1, and fit_least_squares.
-#include "k_gamma.hpp"
+// k-gamma statistics of normalised free volumes (packlab/k_gamma.hpp): GSL's lngamma, psi and psi_1,
+// and fit_least_squares.
+#include "packlab/k_gamma.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +9,10 @@
 #include <gsl/gsl_sf_gamma.h>
 #include <gsl/gsl_sf_psi.h>
 
-#include "least_squares.hpp"
 #include "packlab/error.hpp"
+#include "packlab/least_squares.hpp"
 
-namespace packlab::metrics {
+namespace packlab {
 
 double k_gamma_density(double nu, double k) {
     if (!(nu > 0)) return 0.0;
@@ -46,7 +47,7 @@ std::vector<double> normalised_free_volumes(const std::vector<double>& free_volu
     return nu;
 }
 
-Estimate k_moments(const std::vector<double>& nu) {
+KEstimate k_moments(const std::vector<double>& nu) {
     const std::size_t n = nu.size();
     if (n < 2) throw NumericalError("k_moments: fewer than 2 values");
     double mean = 0.0;
@@ -56,13 +57,13 @@ Estimate k_moments(const std::vector<double>& nu) {
     for (double v : nu) var += (v - mean) * (v - mean);
     var /= static_cast<double>(n - 1);
     if (!(var > 0)) throw NumericalError("k_moments: the values have no spread, so k = mean^2 / variance is infinite");
-    Estimate e;
+    KEstimate e;
     e.value = mean * mean / var;
     e.error = std::sqrt(2.0 * e.value * (e.value + 1.0) / static_cast<double>(n));
     return e;
 }
 
-Estimate k_mle(const std::vector<double>& nu) {
+KEstimate k_mle(const std::vector<double>& nu) {
     const std::size_t n = nu.size();
     if (n < 2) throw NumericalError("k_mle: fewer than 2 values");
     double mean = 0.0, mean_log = 0.0;
@@ -87,7 +88,7 @@ Estimate k_mle(const std::vector<double>& nu) {
         if (g(std::exp(mid)) > s) lo = mid;
         else hi = mid;
     }
-    Estimate e;
+    KEstimate e;
     e.value = std::exp(0.5 * (lo + hi));
     const double info = e.value * gsl_sf_psi_1(e.value) - 1.0;
     if (!(info > 0)) throw NumericalError("k_mle: the Fisher information is not positive");
@@ -148,4 +149,4 @@ KGammaFit fit_k_gamma(const NuHistogram& histogram, double k_initial) {
     return out;
 }
 
-}  // namespace packlab::metrics
+}  // namespace packlab
