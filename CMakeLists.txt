@@ -39,6 +39,7 @@ find_package(fmt REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32 for the PNG pHYs chunk (core/render image_file)
 
 # Install layout and plugins. Every in-tree plugin (packlab_add_plugin) is built into one folder,
 # which the build tree's packlab discovers; installed, they go to <prefix>/lib/packlab/plugins.

@@ -38,33 +38,7 @@ work="$(mktemp -d "${TMPDIR:-/tmp}/packlab_scaling.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 
 # replicate K -> a LAMMPS data file of dense.data's atoms copied K^3 times (ids renumbered).
-replicate() {
-    python3 - "$data" "$1" "$work/dense-x$1.data" <<'PY'
-import sys
-src, k, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-lines = open(src).read().split('\n')
-edge = None; atoms = []; in_atoms = False
-for line in lines:
-    f = line.split()
-    if len(f) == 4 and f[2] == 'xlo': edge = float(f[1]) - float(f[0])
-    if line.startswith('Atoms'): in_atoms = True; continue
-    if in_atoms:
-        if line.startswith('Velocities'): break
-        if len(f) >= 7: atoms.append(f)
-with open(out, 'w') as o:
-    o.write(f'dense.data replicated {k}x{k}x{k} by bench/scaling.sh\n\n{len(atoms) * k**3} atoms\n2 atom types\n\n')
-    for a in 'xyz': o.write(f'0 {edge * k!r} {a}lo {a}hi\n')
-    o.write('\nAtoms # sphere\n\n')
-    n = 0
-    for i in range(k):
-        for j in range(k):
-            for l in range(k):
-                for a in atoms:
-                    n += 1
-                    x, y, z = float(a[4]) + i * edge, float(a[5]) + j * edge, float(a[6]) + l * edge
-                    o.write(f'{n} {a[1]} {a[2]} {a[3]} {x!r} {y!r} {z!r} 0 0 0\n')
-PY
-}
+replicate() { python3 "$here/replicate_peer.py" "$data" "$1" "$work/dense-x$1.data"; }
 
 peak_mb() { awk -F: '/Maximum resident set size/ {gsub(/ /, "", $2); printf "%.1f", $2 / 1024}' "$1"; }
 cpu_s() { awk -F: '/User time/ {u = $2} /System time/ {s = $2} END {printf "%.1f", u + s}' "$1"; }

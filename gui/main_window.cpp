@@ -30,6 +30,8 @@
 #include "packlab/run_folder.hpp"
 #include "packlab/version.hpp"
 #include "scene_panel.hpp"
+#include "slice_export.hpp"
+#include "slice_export_dialog.hpp"
 #include "slice_widget.hpp"
 #include "study_view.hpp"
 #include "view3d_widget.hpp"
@@ -100,6 +102,7 @@ MainWindow::MainWindow(const std::vector<std::string>& plugin_files, QWidget* pa
     m_recent_menu = file->addMenu(tr("Open &Recent"));
     file->addSeparator();
     file->addAction(tr("&Export View as PNG..."), this, [this] { export_dialog(); }, QKeySequence(tr("Ctrl+E")));
+    file->addAction(tr("Export &Slice at a Size..."), this, [this] { slice_export_dialog(); });
     file->addSeparator();
     file->addAction(tr("&Quit"), this, &QWidget::close, QKeySequence::Quit);
     QMenu* run = menuBar()->addMenu(tr("&Run"));
@@ -119,7 +122,16 @@ MainWindow::MainWindow(const std::vector<std::string>& plugin_files, QWidget* pa
     connect(m_doc_box, qOverload<int>(&QComboBox::activated), this, [this](int i) { select_document(i); });
     connect(m_color_box, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] { refresh_views(true); });
     connect(m_slice, &SliceWidget::geometry_changed, this, [this] { refresh_slice(); });
-    connect(m_view3d, &View3DWidget::particle_picked, this, [this](long i) { show_pick(i); });
+    connect(m_slice, &SliceWidget::export_requested, this, [this] { slice_export_dialog(); });
+    // A pick in either view is the same selection: outlined in both, described under both.
+    connect(m_view3d, &View3DWidget::particle_picked, this, [this](long i) {
+        m_slice->show_picked(i);
+        show_pick(i);
+    });
+    connect(m_slice, &SliceWidget::particle_picked, this, [this](long i) {
+        m_view3d->show_picked(i);
+        show_pick(i);
+    });
     connect(m_metrics, &MetricsPanel::computed, this, [this] {
         m_compare->set_documents(m_docs);
         refresh_color_choices();  // a metric may have brought per-particle series
@@ -399,12 +411,14 @@ void MainWindow::show_pick(long index) {
     } catch (const std::exception& e) {
         cell = QString("n/a (%1)").arg(e.what());
     }
-    m_view3d->set_info(tr("particle id %1, species %2, radius %3 (%4 r_S), contacts %5, Voronoi cell %6")
-                           .arg(f.id[i])
-                           .arg(QString::fromStdString(species))
-                           .arg(QString::fromStdString(render::format_length(f.radius[i])))
-                           .arg(f.radius[i] / f.reference_radius, 0, 'f', 3)
-                           .arg(cn, cell));
+    const QString info = tr("particle id %1, species %2, radius %3 (%4 r_S), contacts %5, Voronoi cell %6")
+                             .arg(f.id[i])
+                             .arg(QString::fromStdString(species))
+                             .arg(QString::fromStdString(render::format_length(f.radius[i])))
+                             .arg(f.radius[i] / f.reference_radius, 0, 'f', 3)
+                             .arg(cn, cell);
+    m_view3d->set_info(info);
+    m_slice->set_info(info);
 }
 
 bool MainWindow::export_view(const QString& png_path) {
@@ -425,6 +439,27 @@ bool MainWindow::export_view(const QString& png_path) {
     }
     statusBar()->showMessage(tr("wrote %1").arg(png_path), 5000);
     return true;
+}
+
+bool MainWindow::export_slice(const QString& png_path, double width, const std::string& unit, double dpi) {
+    try {
+        const SliceExportSize size = slice_export_size(width, unit, dpi, m_slice->view_width(), m_slice->view_height());
+        m_slice->export_png(png_path.toStdString(), size);
+        statusBar()->showMessage(tr("wrote %1 (%2 x %3 pixels)").arg(png_path).arg(size.width).arg(size.height), 5000);
+        return true;
+    } catch (const UserError& e) {
+        show_error(tr("Export failed"), QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::slice_export_dialog() {
+    auto* dialog = new SliceExportDialog(m_slice->view_width(), m_slice->view_height(), "slice.png", this);
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    connect(dialog, &QDialog::accepted, this, [this, dialog] {
+        export_slice(dialog->path(), dialog->image_width(), dialog->unit(), dialog->dpi());
+    });
+    dialog->open();
 }
 
 void MainWindow::open_dialog(bool folder) {

@@ -38,6 +38,10 @@ public:
     bool open_path(const QString& path, double box_edge = 0.0);
     // Writes the current tab's view (3D, slice, chart, run history, comparison) as a PNG.
     bool export_view(const QString& png_path);
+    // Writes the slice view drawn again offscreen `width` wide in `unit` (px, mm, in) at `dpi`,
+    // its height from the view's aspect (File > Export Slice at a Size). On bad values shows the
+    // reason (last_error), leaves an existing file as it was and returns false.
+    bool export_slice(const QString& png_path, double width, const std::string& unit, double dpi);
     void set_color_by(const QString& quantity);
     void show_tab(const QString& name);  // "3D", "Slice", "Metrics", "Run", "Compare", "Study"
 
@@ -74,6 +78,7 @@ private:
     void rebuild_recent_menu();
     void open_dialog(bool folder);
     void export_dialog();
+    void slice_export_dialog();  // non-blocking; exports when accepted
 
     Registry m_registry;
     std::vector<std::shared_ptr<PackingDocument>> m_docs;

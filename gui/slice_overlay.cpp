@@ -36,9 +36,9 @@ vtkSmartPointer<vtkActor2D> actor_of(vtkPolyData* data, const render::Rgb& color
     return actor;
 }
 
-vtkSmartPointer<vtkTextActor> label_of(const render::Rgb& color) {
+vtkSmartPointer<vtkTextActor> label_of(const render::Rgb& color, double scale) {
     auto t = vtkSmartPointer<vtkTextActor>::New();
-    t->GetTextProperty()->SetFontSize(font_size);
+    t->GetTextProperty()->SetFontSize(static_cast<int>(std::lround(font_size * scale)));
     t->GetTextProperty()->SetColor(color[0], color[1], color[2]);
     t->GetTextProperty()->SetVerticalJustificationToCentered();
     t->GetPositionCoordinate()->SetCoordinateSystemToViewport();
@@ -50,18 +50,19 @@ SliceOverlay::~SliceOverlay() {
     if (m_renderer && m_callback) m_renderer->RemoveObserver(m_tag);
 }
 
-void SliceOverlay::attach(vtkRenderer* renderer, double reference_radius, int axis) {
+void SliceOverlay::attach(vtkRenderer* renderer, double reference_radius, int axis, double scale) {
     if (m_renderer && m_callback) m_renderer->RemoveObserver(m_tag);
     m_renderer = renderer;
     m_reference_radius = reference_radius;
+    m_scale = scale > 0.0 ? scale : 1.0;
     const render::Rgb fg = render::foreground_color();
     m_backing = vtkSmartPointer<vtkPolyData>::New();
     m_lines = vtkSmartPointer<vtkPolyData>::New();
     renderer->AddActor2D(actor_of(m_backing, {1.0, 1.0, 1.0}, 1.0f));
-    renderer->AddActor2D(actor_of(m_lines, fg, 3.0f));
-    m_bar_label = label_of(fg);
-    m_u_label = label_of(fg);
-    m_v_label = label_of(fg);
+    renderer->AddActor2D(actor_of(m_lines, fg, static_cast<float>(3.0 * m_scale)));
+    m_bar_label = label_of(fg, m_scale);
+    m_u_label = label_of(fg, m_scale);
+    m_v_label = label_of(fg, m_scale);
     static const char* names[3] = {"x", "y", "z"};
     m_axes = QStringList{names[(axis + 1) % 3], names[(axis + 2) % 3]};  // as render::SlabParticle's u, v
     m_u_label->SetInput(names[(axis + 1) % 3]);
@@ -85,18 +86,20 @@ void SliceOverlay::update() {
     const double px_per_m = size[1] / (2.0 * scale);
     const render::ScaleBar bar = render::scale_bar_for(m_reference_radius, size[0] / px_per_m);
     m_text = QString::fromStdString(bar.text);
-    m_x0 = margin + 6;
+    auto px = [this](double v) { return static_cast<int>(std::lround(v * m_scale)); };
+    const int axis_len = px(axis_length);
+    m_x0 = px(margin + 6);
     m_x1 = m_x0 + std::max(1, static_cast<int>(std::lround(bar.length * px_per_m)));
-    m_y = margin + 8;
+    m_y = px(margin + 8);
     m_bar_label->SetInput(bar.text.c_str());
-    m_bar_label->SetPosition(m_x1 + 8, m_y);
+    m_bar_label->SetPosition(m_x1 + px(8), m_y);
     double box[4];
     m_bar_label->GetBoundingBox(m_renderer, box);
     const int text_width = static_cast<int>(box[1] - box[0]);
     // The axes: u to the right, v up, from one corner above the bar.
-    const int ax = m_x0, ay = m_y + 20;
-    m_u_label->SetPosition(ax + axis_length + 5, ay);
-    m_v_label->SetPosition(ax - 3, ay + axis_length + 9);
+    const int ax = m_x0, ay = m_y + px(20);
+    m_u_label->SetPosition(ax + axis_len + px(5), ay);
+    m_v_label->SetPosition(ax - px(3), ay + axis_len + px(9));
 
     vtkNew<vtkPoints> pts;
     vtkNew<vtkCellArray> lines;
@@ -105,20 +108,21 @@ void SliceOverlay::update() {
         const vtkIdType ids[2] = {a, b};
         lines->InsertNextCell(2, ids);
     };
+    const int head = px(6), wing = px(4);
     line(m_x0, m_y, m_x1, m_y);
-    line(ax, ay, ax + axis_length, ay);
-    line(ax + axis_length - 6, ay - 4, ax + axis_length, ay);
-    line(ax + axis_length - 6, ay + 4, ax + axis_length, ay);
-    line(ax, ay, ax, ay + axis_length);
-    line(ax - 4, ay + axis_length - 6, ax, ay + axis_length);
-    line(ax + 4, ay + axis_length - 6, ax, ay + axis_length);
+    line(ax, ay, ax + axis_len, ay);
+    line(ax + axis_len - head, ay - wing, ax + axis_len, ay);
+    line(ax + axis_len - head, ay + wing, ax + axis_len, ay);
+    line(ax, ay, ax, ay + axis_len);
+    line(ax - wing, ay + axis_len - head, ax, ay + axis_len);
+    line(ax + wing, ay + axis_len - head, ax, ay + axis_len);
     m_lines->SetPoints(pts);
     m_lines->SetLines(lines);
 
     vtkNew<vtkPoints> bpts;
     vtkNew<vtkCellArray> polys;
-    const double x0 = margin - 6, y0 = margin - 6, x1 = std::max(m_x1 + 8 + text_width, ax + axis_length + 16) + 6,
-                 y1 = ay + axis_length + 20;
+    const double x0 = px(margin - 6), y0 = px(margin - 6),
+                 x1 = std::max(m_x1 + px(8) + text_width, ax + axis_len + px(16)) + px(6), y1 = ay + axis_len + px(20);
     const vtkIdType ids[4] = {bpts->InsertNextPoint(x0, y0, 0), bpts->InsertNextPoint(x1, y0, 0),
                               bpts->InsertNextPoint(x1, y1, 0), bpts->InsertNextPoint(x0, y1, 0)};
     polys->InsertNextCell(4, ids);

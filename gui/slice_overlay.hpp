@@ -24,7 +24,9 @@ public:
 
     // Adds the overlay to `renderer` (a parallel-projection slice along `axis`) and re-measures
     // the bar before every render, from the camera's zoom. Detaches from the previous renderer.
-    void attach(vtkRenderer* renderer, double reference_radius, int axis);
+    // `scale` multiplies its pixel sizes (margins, arrows, text, lines): an export `scale` times
+    // wider than the view looks like the view.
+    void attach(vtkRenderer* renderer, double reference_radius, int axis, double scale = 1.0);
 
     QString scale_text() const { return m_text; }  // what the bar says now ("5 d_S = 2.5 um")
     // The bar in display pixels (y from the bottom): from x0 to x1 at height y.
@@ -43,6 +45,7 @@ private:
     vtkSmartPointer<vtkPolyData> m_backing, m_lines;
     vtkSmartPointer<vtkTextActor> m_bar_label, m_u_label, m_v_label;
     double m_reference_radius = 0.0;
+    double m_scale = 1.0;
     QString m_text;
     QStringList m_axes;
     int m_x0 = 0, m_x1 = 0, m_y = 0;

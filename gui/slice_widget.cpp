@@ -4,10 +4,12 @@
 #include <QEvent>
 #include <QDoubleSpinBox>
 #include <QHBoxLayout>
+#include <QMouseEvent>
 #include <QLabel>
 #include <QSlider>
 #include <QToolButton>
 #include <QVBoxLayout>
+#include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkInteractorStyleImage.h>
@@ -19,6 +21,7 @@
 #include "packlab/error.hpp"
 #include "packlab/render/slice_view.hpp"
 #include "slice_overlay.hpp"
+#include "view3d_widget.hpp"
 #include "vtk_canvas.hpp"
 
 namespace packlab::gui {
@@ -67,6 +70,12 @@ SliceWidget::SliceWidget(QWidget* parent) : QWidget(parent), m_overlay(std::make
     m_fit->setText(tr("Fit"));
     m_fit->setToolTip(tr("Show the whole box face again (pan and zoom are kept otherwise)"));
     controls->addWidget(m_fit);
+    m_export = new QToolButton(this);
+    m_export->setObjectName("slice_export");
+    m_export->setText(tr("Export..."));
+    m_export->setToolTip(tr("Write this view as a PNG at a chosen width and dpi, drawn again at that size"));
+    connect(m_export, &QToolButton::clicked, this, &SliceWidget::export_requested);
+    controls->addWidget(m_export);
     layout->addLayout(controls);
     m_canvas = new VtkCanvas(this);
     m_canvas->setObjectName("slice_canvas");
@@ -78,6 +87,11 @@ SliceWidget::SliceWidget(QWidget* parent) : QWidget(parent), m_overlay(std::make
     m_message = new QLabel(this);
     m_message->setObjectName("slice_message");
     layout->addWidget(m_message);
+    m_pick_info = new QLabel(tr("Click a particle to pick it."), this);
+    m_pick_info->setObjectName("slice_pick_info");
+    m_pick_info->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    m_pick_info->setWordWrap(true);
+    layout->addWidget(m_pick_info);
 
     auto changed = [this] {
         show_position();
@@ -107,6 +121,14 @@ render::SliceOptions SliceWidget::drawn_geometry() const {
 }
 
 bool SliceWidget::eventFilter(QObject* watched, QEvent* event) {
+    // A click (press and release within a few pixels) picks; a drag pans or zooms as usual.
+    if (watched == m_canvas && event->type() == QEvent::MouseButtonPress) {
+        const auto* e = static_cast<QMouseEvent*>(event);
+        if (e->button() == Qt::LeftButton) m_press = e->pos();
+    } else if (watched == m_canvas && event->type() == QEvent::MouseButtonRelease) {
+        const auto* e = static_cast<QMouseEvent*>(event);
+        if (e->button() == Qt::LeftButton && (e->pos() - m_press).manhattanLength() <= 3) pick_at(e->pos().x(), e->pos().y());
+    }
     if (watched == m_canvas && event->type() == QEvent::Resize && m_frame) {
         // Another aspect ratio: frame the box face for it (the slider and the other controls
         // keep the user's pan and zoom; a resize does not).
@@ -145,6 +167,7 @@ std::size_t SliceWidget::show_frame(const Frame& frame, const render::SliceOptio
     vtkNew<vtkCamera> saved;
     vtkRenderer* old = m_canvas->render_window()->GetRenderers()->GetFirstRenderer();
     const bool restore = m_has_scene && m_frame == &frame && old;
+    if (m_frame != &frame) m_picked = -1;  // another packing: its indices mean other particles
     if (restore) saved->DeepCopy(old->GetActiveCamera());
     m_has_scene = false;
     m_frame = &frame;
@@ -161,6 +184,7 @@ std::size_t SliceWidget::show_frame(const Frame& frame, const render::SliceOptio
         if (restore) renderer->GetActiveCamera()->DeepCopy(saved);
         m_overlay->attach(renderer, frame.reference_radius, o.axis);
         m_has_scene = true;
+        outline_picked();
         m_message->setText(tr("%1 particles in the slab (periodic images included)").arg(drawn));
     } catch (const UserError& e) {
         // An empty slab is a state, not an error: say so under the view.
@@ -171,8 +195,60 @@ std::size_t SliceWidget::show_frame(const Frame& frame, const render::SliceOptio
     return drawn;
 }
 
+void SliceWidget::outline_picked() {
+    vtkRenderer* renderer = m_canvas->render_window()->GetRenderers()->GetFirstRenderer();
+    if (m_outline && renderer) renderer->RemoveActor(m_outline);
+    m_outline = nullptr;
+    if (!m_has_scene || !m_frame || !renderer || m_picked < 0) return;
+    render::SliceOptions o = drawn_geometry();
+    m_outline = render::slice_outline(*m_frame, o, m_picked, View3DWidget::highlight_color());
+    if (m_outline) renderer->AddActor(m_outline);
+}
+
+void SliceWidget::show_picked(long index) {
+    m_picked = m_frame && index >= 0 && static_cast<std::size_t>(index) < m_frame->size() ? index : -1;
+    outline_picked();
+    m_canvas->redraw();
+}
+
+long SliceWidget::pick_at(int x, int y) {
+    vtkRenderer* renderer = m_canvas->render_window()->GetRenderers()->GetFirstRenderer();
+    if (!m_has_scene || !m_frame || !renderer) return -1;
+    // Widget pixels (device-independent, y down) to display pixels (y up), then to the slab's
+    // (u, v): the camera looks along the normal with u as world x and v as world y.
+    const double ratio = m_canvas->devicePixelRatioF();
+    const int* size = m_canvas->render_window()->GetSize();
+    renderer->SetDisplayPoint(x * ratio, size[1] - 1 - y * ratio, 0.0);
+    renderer->DisplayToWorld();
+    double world[4];
+    renderer->GetWorldPoint(world);
+    if (world[3] == 0.0) return -1;
+    const long picked = render::pick_in_slice(*m_frame, drawn_geometry(), world[0] / world[3], world[1] / world[3]);
+    show_picked(picked);
+    emit particle_picked(picked);
+    return picked;
+}
+
+int SliceWidget::view_width() const { return m_canvas->render_window()->GetSize()[0]; }
+int SliceWidget::view_height() const { return m_canvas->render_window()->GetSize()[1]; }
+
+std::size_t SliceWidget::export_png(const std::string& png_path, const SliceExportSize& size) const {
+    vtkRenderer* renderer = m_canvas->render_window()->GetRenderers()->GetFirstRenderer();
+    if (!m_has_scene || !m_frame || !renderer) throw UserError("export: the slice view shows no slab");
+    render::SliceOptions o = drawn_geometry();
+    o.color_by = m_colors.color_by;
+    o.values = m_colors.values;
+    o.colormap = m_colors.colormap;
+    // The picked particle's outline is the view's, not the figure's: it is not exported.
+    return export_slice_png(*m_frame, o, renderer->GetActiveCamera(), view_width(), size, png_path);
+}
+
+void SliceWidget::set_info(const QString& text) { m_pick_info->setText(text); }
+
 void SliceWidget::clear() {
     m_frame = nullptr;
+    m_picked = -1;
+    m_outline = nullptr;
     m_has_scene = false;
     m_canvas->fresh_renderer();
     m_message->clear();

@@ -84,7 +84,6 @@ void View3DWidget::show_frame(const Frame& frame, const render::View3DOptions& o
     const bool restore = keep_camera && m_has_scene && old;
     if (restore) saved->DeepCopy(old->GetActiveCamera());
     vtkRenderer* renderer = m_canvas->fresh_renderer();
-    m_frame = nullptr;
     m_has_scene = false;
     const bool same_frame = m_frame == &frame;
     m_frame = nullptr;
@@ -190,6 +189,12 @@ void View3DWidget::highlight(long index) {
     m_highlight->GetProperty()->LightingOff();
     m_highlight->GetProperty()->SetLineWidth(2.0f);
     renderer->AddActor(m_highlight);
+}
+
+void View3DWidget::show_picked(long index) {
+    if (!m_frame) return;
+    highlight(index >= 0 && static_cast<std::size_t>(index) < m_frame->size() ? index : -1);
+    m_canvas->redraw();
 }
 
 void View3DWidget::clear() {

@@ -33,6 +33,8 @@ public:
     // Looks along +axis (sign > 0) or -axis at the whole box (the ±x/±y/±z buttons).
     void view_along(int axis, int sign);
     long picked() const { return m_picked; }  // the highlighted particle, or -1
+    // Outlines particle `index` of the shown frame (-1: none) without emitting: a pick in the slice.
+    void show_picked(long index);
     // The picked particle's outline colour: in no palette or colour map.
     static render::Rgb highlight_color() { return {1.0, 0.0, 1.0}; }
     VtkCanvas* canvas() const { return m_canvas; }

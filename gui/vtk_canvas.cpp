@@ -20,12 +20,16 @@ void depth_func_lequal(vtkObject* caller, unsigned long, void*, void*) {
 }
 }  // namespace
 
-VtkCanvas::VtkCanvas(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
-    m_window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
-    m_window->SetMultiSamples(0);  // 8x MSAA costs 25x the time on llvmpipe (RENDERING.md)
+void prepare_render_window(vtkOpenGLRenderWindow* window) {
+    window->SetMultiSamples(0);  // 8x MSAA costs 25x the time on llvmpipe (RENDERING.md)
     vtkNew<vtkCallbackCommand> fix;
     fix->SetCallback(depth_func_lequal);
-    m_window->AddObserver(vtkCommand::StartEvent, fix);
+    window->AddObserver(vtkCommand::StartEvent, fix);
+}
+
+VtkCanvas::VtkCanvas(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
+    m_window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+    prepare_render_window(m_window);
     setRenderWindow(m_window);
     setMinimumSize(200, 200);
 }

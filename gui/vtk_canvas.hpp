@@ -7,6 +7,7 @@
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkSmartPointer.h>
 
+class vtkOpenGLRenderWindow;
 class vtkRenderer;
 
 namespace packlab::gui {
@@ -28,6 +29,10 @@ public:
 private:
     vtkSmartPointer<vtkGenericOpenGLRenderWindow> m_window;
 };
+
+// What every render window of the GUI needs (the canvas's and an offscreen export's): no
+// multisampling, glDepthFunc(GL_LEQUAL) before every render.
+void prepare_render_window(vtkOpenGLRenderWindow* window);
 
 // The surface format every canvas needs; set as Qt's default before the QApplication exists.
 void set_default_surface_format();

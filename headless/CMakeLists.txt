@@ -28,7 +28,7 @@ set_target_properties(packlab_glx_shim PROPERTIES C_VISIBILITY_PRESET hidden)
 add_library(packlab_headless_backend STATIC offscreen.cpp)
 target_include_directories(packlab_headless_backend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PACKLAB_OSMESA_INCLUDE_DIR})
 target_link_libraries(packlab_headless_backend PUBLIC
-  "-Wl,--no-as-needed" packlab_glx_shim ${PACKLAB_OSMESA_LIBRARY} ${VTK_LIBRARIES} packlab_core)
+  "-Wl,--no-as-needed" packlab_glx_shim ${PACKLAB_OSMESA_LIBRARY} packlab_render ${VTK_LIBRARIES} packlab_core)
 vtk_module_autoinit(TARGETS packlab_headless_backend MODULES ${VTK_LIBRARIES})
 
 # The rendering module (render_module.hpp): everything that draws, with the shim, OSMesa and VTK

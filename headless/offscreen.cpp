@@ -4,7 +4,6 @@
 #include <GL/gl.h>
 #include <fmt/format.h>
 #include <vtkImageData.h>
-#include <vtkPNGWriter.h>
 #include <vtkPointData.h>
 #include <vtkRenderWindow.h>
 #include <vtkUnsignedCharArray.h>
@@ -18,16 +17,6 @@
 extern "C" int packlab_glx_shim_present(void);
 
 namespace packlab::headless {
-
-void check_image_size(int width, int height) {
-    if (width < 1 || height < 1)
-        throw UserError(fmt::format("image size {}x{} is too small: width and height must be at least 1", width,
-                                    height));
-    const long long pixels = static_cast<long long>(width) * height;
-    if (width > max_image_edge || height > max_image_edge || pixels > max_image_pixels)
-        throw UserError(fmt::format("image size {}x{} is too large: at most {} pixels a side and {} megapixels in all",
-                                    width, height, max_image_edge, max_image_pixels / (1024 * 1024)));
-}
 
 OffscreenCanvas::OffscreenCanvas(int width, int height) : m_width(width), m_height(height) {
     check_image_size(width, height);
@@ -116,19 +105,12 @@ std::vector<unsigned char> OffscreenCanvas::pixels() {
     return out;
 }
 
-std::string OffscreenCanvas::png_bytes() {
+std::string OffscreenCanvas::png_bytes(double dpi) {
     OSMesaMakeCurrent(m_context, m_buffer.data(), GL_UNSIGNED_BYTE, m_width, m_height);
     const vtkSmartPointer<vtkImageData> image = grab(m_window);
-    auto writer = vtkSmartPointer<vtkPNGWriter>::New();
-    writer->SetInputData(image);
-    writer->WriteToMemoryOn();
-    writer->Write();
-    vtkUnsignedCharArray* bytes = writer->GetResult();
-    if (bytes == nullptr || bytes->GetNumberOfValues() == 0) throw std::runtime_error("PNG encoding failed");
-    return std::string(reinterpret_cast<const char*>(bytes->GetPointer(0)),
-                       static_cast<std::size_t>(bytes->GetNumberOfValues()));
+    return render::png_bytes(image, dpi);
 }
 
-void OffscreenCanvas::write_png(const std::string& path) { write_file_atomically(path, png_bytes()); }
+void OffscreenCanvas::write_png(const std::string& path, double dpi) { write_file_atomically(path, png_bytes(dpi)); }
 
 }  // namespace packlab::headless

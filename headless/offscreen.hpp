@@ -8,18 +8,16 @@
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkSmartPointer.h>
 
+#include "packlab/render/image_file.hpp"
+
 class vtkRenderWindow;
 
 namespace packlab::headless {
 
-// Largest accepted image: each edge 1..max_image_edge pixels, at most max_image_pixels in all
-// (an OSMesa buffer is width*height*4 bytes plus VTK's own framebuffers).
-constexpr int max_image_edge = 8192;
-constexpr long long max_image_pixels = 64LL * 1024 * 1024;
-
-// Throws UserError("image size WxH is too large: ...") or ("... must be at least 1x1") unless the
-// size is accepted.
-void check_image_size(int width, int height);
+// The size limits are the GUI's export's too (render/image_file.hpp).
+using render::check_image_size;
+using render::max_image_edge;
+using render::max_image_pixels;
 
 // One offscreen image: an OSMesa core-profile context (RGBA, depth 24, stencil 8, GL >= 3.2) current
 // on its own buffer, and a vtkGenericOpenGLRenderWindow drawing into it. Add renderers (or give the
@@ -41,11 +39,12 @@ public:
     std::vector<unsigned char> pixels();
 
     // Renders the window and writes it as an RGB PNG, to a temporary name then renamed into place
-    // (UserError if the file cannot be written; nothing is left behind).
-    void write_png(const std::string& path);
+    // (UserError if the file cannot be written; nothing is left behind). dpi > 0 is recorded in
+    // the file (pHYs).
+    void write_png(const std::string& path, double dpi = 0.0);
 
     // The PNG bytes write_png would write.
-    std::string png_bytes();
+    std::string png_bytes(double dpi = 0.0);
 
 private:
     int m_width = 0, m_height = 0;

@@ -17,6 +17,8 @@ struct RenderArgs {
     std::string output;
     static constexpr int unset = std::numeric_limits<int>::min();
     int width = unset, height = unset;  // unset = the subcommand's default
+    // slice, panel: the print resolution recorded in the PNG; NaN: not given, nothing recorded.
+    double dpi = std::numeric_limits<double>::quiet_NaN();
     std::string title;
     // slice, panel
     std::vector<std::string> packings;

@@ -24,6 +24,8 @@ void add_slab_options(CLI::App* sub, RenderArgs& args) {
                     "species (default), radius, coordination (contact number) or voronoi (cell volume / mean)");
     sub->add_option("--style", args.style, "spheres (shaded, default) or disks (cross-sections in the slab)");
     sub->add_option("--colormap", args.colormap, "colour map for a per-particle value: viridis, plasma, coolwarm, gray");
+    sub->add_option("--dpi", args.dpi,
+                    "print resolution recorded in the PNG (e.g. 300: --width 2126 is 180 mm wide in print)");
 }
 
 }  // namespace

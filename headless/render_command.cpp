@@ -10,6 +10,7 @@
 #include <vtkSmartPointer.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <toml++/toml.h>
 #include <filesystem>
@@ -21,6 +22,7 @@
 #include "packlab/registry.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/render/chart.hpp"
+#include "packlab/render/image_file.hpp"
 #include "packlab/render/particle_values.hpp"
 #include "packlab/render/results_reader.hpp"
 #include "packlab/render/slice_view.hpp"
@@ -127,6 +129,7 @@ SliceRequest slab_request(const RenderArgs& a) {
     r.color_by = a.color_by;
     r.style = a.style;
     r.colormap = a.colormap;
+    r.dpi = std::isnan(a.dpi) ? 0.0 : a.dpi;
     return r;
 }
 
@@ -136,7 +139,8 @@ int render_slice(const RenderArgs& a) {
     r.box = a.box;
     r.title = a.title;
     r.width = a.width != RenderArgs::unset ? a.width : 1024;
-    r.height = a.height != RenderArgs::unset ? a.height : 1024;
+    // The box face is square: a width alone gives a square image.
+    r.height = a.height != RenderArgs::unset ? a.height : r.width;
     const std::size_t n = render_slice_png(r, a.output);
     std::cout << fmt::format("wrote {} ({}x{}, {} particles drawn)\n", a.output, r.width, r.height, n);
     return 0;
@@ -166,7 +170,7 @@ int render_panel(const RenderArgs& a) {
     }
     OffscreenCanvas canvas(width, height);
     const auto drawn = render::add_panel(canvas.window(), items);
-    canvas.write_png(a.output);
+    canvas.write_png(a.output, std::isnan(a.dpi) ? 0.0 : a.dpi);
     std::size_t total = 0;
     for (auto d : drawn) total += d;
     std::cout << fmt::format("wrote {} ({}x{}, {} panels, {} particles drawn)\n", a.output, width, height, n, total);
@@ -251,7 +255,7 @@ std::size_t render_slice_png(const Frame& frame, const SliceRequest& r, const st
     auto renderer = vtkSmartPointer<vtkRenderer>::New();
     canvas.window()->AddRenderer(renderer);
     const std::size_t n = render::add_slice(renderer, frame, options);
-    canvas.write_png(png_path);
+    canvas.write_png(png_path, r.dpi);
     return n;
 }
 
@@ -264,6 +268,7 @@ int render_command(const std::string& subcommand, const RenderArgs& args) {
         if (value != RenderArgs::unset && (value < min_image_edge || value > max_image_edge))
             throw UserError(fmt::format("{} {}: an image edge must be {} to {} pixels", option, value, min_image_edge,
                                         max_image_edge));
+    if (!std::isnan(args.dpi)) render::check_dpi(args.dpi, "--dpi");
     if (subcommand == "slice") return render_slice(args);
     if (subcommand == "panel") return render_panel(args);
     if (subcommand == "plot") return render_plot(args);

@@ -107,7 +107,7 @@ if(TARGET packlab_headless_backend)
   packlab_add_headless_test(test_offscreen)
   if(TARGET packlab_render)
     packlab_add_headless_test(test_render_cli)
-    target_link_libraries(test_render_cli PRIVATE packlab_render)
+    target_link_libraries(test_render_cli PRIVATE packlab_render ZLIB::ZLIB)
     add_dependencies(test_render_cli packlab coordination pore_size)
     # The rendering module's boundary: readelf/ldd of the binaries and runs of a copy of packlab.
     packlab_add_test(test_render_module render)

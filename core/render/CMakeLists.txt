@@ -2,13 +2,14 @@
 # and the results reader. No OSMesa, no Qt, no window system: callers supply the render window
 # (headless/: OSMesa + vtkGenericOpenGLRenderWindow; gui/: QVTKOpenGLNativeWidget).
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel CommonColor FiltersSources
+  CommonCore CommonDataModel CommonColor FiltersSources IOImage
   RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
   RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D)
 find_package(nlohmann_json REQUIRED)
 
 add_library(packlab_render STATIC
   src/style.cpp
+  src/image_file.cpp
   src/slice_view.cpp
   src/view3d.cpp
   src/chart.cpp
@@ -24,7 +25,7 @@ target_link_libraries(packlab_render
     VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
     VTK::RenderingAnnotation VTK::RenderingFreeType VTK::RenderingContext2D
     VTK::RenderingContextOpenGL2 VTK::ChartsCore VTK::ViewsContext2D
-  PRIVATE VTK::CommonColor VTK::FiltersSources nlohmann_json::nlohmann_json)
+  PRIVATE VTK::CommonColor VTK::FiltersSources VTK::IOImage nlohmann_json::nlohmann_json ZLIB::ZLIB)
 # Object factories (OpenGL2 overrides of vtkRenderer, vtkActor, ...; FreeType text; context 2D)
 # are registered by every translation unit here that includes a module header.
 vtk_module_autoinit(TARGETS packlab_render MODULES

@@ -3,7 +3,10 @@
 // where they are expected, not only for "not blank".
 #include <QApplication>
 #include <QComboBox>
+#include <QDialogButtonBox>
 #include <QDir>
+#include <QDoubleSpinBox>
+#include <QLineEdit>
 #include <QElapsedTimer>
 #include <QFile>
 #include <QImage>
@@ -23,6 +26,8 @@
 #include <QTimer>
 #include <QToolButton>
 #include <vtkCamera.h>
+#include <vtkCommand.h>
+#include <vtkRenderWindowInteractor.h>
 #include <vtkActor2DCollection.h>
 #include <vtkDoubleArray.h>
 #include <vtkLookupTable.h>
@@ -33,8 +38,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "chart_widget.hpp"
 #include "command_line.hpp"
@@ -52,6 +59,7 @@
 #include "param_form.hpp"
 #include "run_worker.hpp"
 #include "scene_panel.hpp"
+#include "slice_export_dialog.hpp"
 #include "slice_widget.hpp"
 #include "slice_overlay.hpp"
 #include "view3d_camera.hpp"
@@ -128,6 +136,7 @@ double colourful_fraction(const QImage& img) {
 // can cover its centre) is drawn, and its species: from the same geometry the view uses.
 struct Expected {
     int x, y, species;
+    long index = -1;  // into the frame
 };
 Expected top_particle_pixel(const Frame& frame, const render::SliceOptions& o, const QImage& img) {
     const auto members = render::particles_in_slab(frame, o);
@@ -139,7 +148,7 @@ Expected top_particle_pixel(const Frame& frame, const render::SliceOptions& o, c
     if (!best) return {-1, -1, -1};
     const int px = static_cast<int>((best->u - rect.u_min) / (rect.u_max - rect.u_min) * img.width());
     const int py = static_cast<int>((best->v - rect.v_min) / (rect.v_max - rect.v_min) * img.height());
-    return {px, img.height() - 1 - py, frame.species[best->index]};
+    return {px, img.height() - 1 - py, frame.species[best->index], static_cast<long>(best->index)};
 }
 
 // Saves a screenshot for docs/gui.md in 256 colours, so that a view full of shaded spheres stays
@@ -623,6 +632,136 @@ private slots:
     // the colour bar when there is one) at 1024x768, 1280x860 and 1600x1000; the axis buttons
     // look along their axis at the whole box and Reset returns; the triad is drawn bottom left;
     // a picked particle is outlined in the highlight colour where it is drawn.
+    // A click in the slice picks the particle drawn on top there (at the centre of the top-most
+    // sphere nothing covers it), the same selection as a 3D pick: described under both views and
+    // outlined in both; a 3D pick is outlined in the slice, a recolouring keeps the pick in both,
+    // a click off the box face picks nothing.
+    void slice_picks_a_particle_like_3d() {
+        auto w = window_with(m_packing_a);
+        w->show_tab("Slice");
+        QTest::qWait(50);
+        auto* slice = w->slice();
+        const Frame& frame = w->current_document()->frame;
+        const QImage before = slice->canvas()->snapshot();
+        QVERIFY(fraction_like(before, gui::View3DWidget::highlight_color()) < 0.0001);
+        const Expected top = top_particle_pixel(frame, slice->drawn_geometry(), before);
+        QVERIFY(top.index >= 0);
+        const double ratio = slice->canvas()->devicePixelRatioF();
+        QSignalSpy picked(slice, &gui::SliceWidget::particle_picked);
+        QTest::mouseClick(slice->canvas(), Qt::LeftButton, {}, QPoint(int(top.x / ratio), int(top.y / ratio)));
+        QTRY_COMPARE(picked.count(), 1);
+        QCOMPARE(picked.at(0).at(0).value<long>(), top.index);
+        QCOMPARE(slice->picked(), top.index);
+        QCOMPARE(w->view3d()->picked(), top.index);
+        const QString id = QString("particle id %1").arg(frame.id[std::size_t(top.index)]);
+        QVERIFY2(slice->pick_info()->text().contains(id), qPrintable(slice->pick_info()->text()));
+        QVERIFY2(w->view3d()->findChild<QLabel*>("pick_info")->text().contains(id), "the 3D view does not describe it");
+        QTest::qWait(50);
+        const QImage after = slice->canvas()->snapshot();
+        const QImage around = after.copy(top.x - 60, top.y - 60, 120, 120);
+        QVERIFY2(fraction_like(around, gui::View3DWidget::highlight_color()) > 0.002, "the slice does not outline the pick");
+        // Recoloured, both views keep it.
+        w->set_color_by("radius");
+        QTest::qWait(50);
+        QCOMPARE(slice->picked(), top.index);
+        QCOMPARE(w->view3d()->picked(), top.index);
+        // A pick in 3D is the slice's pick too.
+        w->show_tab("3D");
+        QTest::qWait(50);
+        auto* canvas3d = w->view3d()->canvas();
+        QTest::mouseClick(canvas3d, Qt::LeftButton, {}, QPoint(canvas3d->width() / 2, canvas3d->height() / 2));
+        QTRY_VERIFY(w->view3d()->picked() >= 0);
+        QCOMPARE(slice->picked(), w->view3d()->picked());
+        // Off the box face (the view's bottom-right corner, beyond the mask): nothing, in both.
+        w->show_tab("Slice");
+        QTest::qWait(50);
+        QTest::mouseClick(slice->canvas(), Qt::LeftButton, {}, QPoint(slice->canvas()->width() - 3, slice->canvas()->height() - 3));
+        QTRY_COMPARE(slice->picked(), -1L);
+        QCOMPARE(w->view3d()->picked(), -1L);
+    }
+
+    // File > Export Slice at a Size: the slice drawn again offscreen at the asked width (85 mm at
+    // 300 dpi = 85 / 25.4 x 300 = 1003.9 -> 1004 px), its height from the view's aspect, the dpi
+    // recorded (300 / 0.0254 = 11811 dots per metre), the same view (the top-most sphere's colour
+    // at its pixel scaled to the new size), not a grab of the widget; a size that cannot be
+    // exported is refused with its reason and leaves the file as it was; the dialog says both.
+    void slice_exports_at_a_chosen_size() {
+        auto w = window_with(m_packing_a);
+        w->show_tab("Slice");
+        QTest::qWait(50);
+        auto* slice = w->slice();
+        const QImage view = slice->canvas()->snapshot();
+        const Expected top = top_particle_pixel(w->current_document()->frame, slice->drawn_geometry(), view);
+        QVERIFY(top.index >= 0);
+        const QString path = m_dir.filePath("print.png");
+        QVERIFY2(w->export_slice(path, 85.0, "mm", 300.0), qPrintable(w->last_error()));
+        const QImage img(path);
+        QCOMPARE(img.width(), 1004);
+        QCOMPARE(img.height(), int(std::lround(1004.0 * view.height() / view.width())));
+        QVERIFY(img.width() != view.width());
+        QCOMPARE(img.dotsPerMeterX(), 11811);
+        QCOMPARE(img.dotsPerMeterY(), 11811);
+        const double k = double(img.width()) / view.width();
+        const QImage around = img.copy(int(top.x * k) - 2, int(top.y * k) - 2, 5, 5);
+        QVERIFY2(fraction_like(around, render::palette_color(top.species)) > 0.5, "not the view's slab at the new size");
+        // Panned to the top particle and zoomed 2.5x, the export is panned and zoomed too: the top
+        // particle where the view's camera now puts it (the default framing puts it elsewhere).
+        vtkRenderer* renderer = slice->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
+        renderer->SetDisplayPoint(top.x, view.height() - 1 - top.y, 0.0);
+        renderer->DisplayToWorld();
+        double world[4];
+        renderer->GetWorldPoint(world);
+        vtkCamera* camera = renderer->GetActiveCamera();
+        double focal[3], position[3];
+        camera->GetFocalPoint(focal);
+        camera->GetPosition(position);
+        for (int c = 0; c < 3; ++c) world[c] /= world[3];
+        world[3] = 1.0;
+        camera->SetFocalPoint(world[0], world[1], focal[2]);
+        camera->SetPosition(world[0], world[1], position[2]);
+        camera->Zoom(2.5);
+        slice->canvas()->snapshot();
+        renderer->SetWorldPoint(world);
+        renderer->WorldToDisplay();
+        double display[3];
+        renderer->GetDisplayPoint(display);
+        const QString zoomed = m_dir.filePath("zoomed.png");
+        QVERIFY2(w->export_slice(zoomed, 85.0, "mm", 300.0), qPrintable(w->last_error()));
+        const QImage zimg(zoomed);
+        const int zx = int(display[0] * k), zy = zimg.height() - 1 - int(display[1] * k);
+        QVERIFY2(zx > 3 && zy > 3 && zx < zimg.width() - 3 && zy < zimg.height() - 3, "the top particle left the zoomed view");
+        QVERIFY2(fraction_like(zimg.copy(zx - 2, zy - 2, 5, 5), render::palette_color(top.species)) > 0.5,
+                 "the export does not keep the view's zoom");
+        // Too large (100 in at 10000 dpi), a dpi of 0 for mm, an unknown unit: refused, file intact.
+        const QByteArray before = [&] { QFile f(path); f.open(QIODevice::ReadOnly); return f.readAll(); }();
+        for (const auto& [width, unit, dpi, needle] : {std::tuple{100.0, "in", 10000.0, "too large"}, std::tuple{85.0, "mm", 0.0, "dpi 0"},
+                                                      std::tuple{85.0, "cm", 300.0, "unit 'cm'"}, std::tuple{0.0, "px", 0.0, "positive"}}) {
+            QVERIFY(!w->export_slice(path, width, unit, dpi));
+            QVERIFY2(w->last_error().contains(needle) && !w->last_error().contains('\n'), qPrintable(w->last_error()));
+            QFile f(path);
+            QVERIFY(f.open(QIODevice::ReadOnly));
+            QVERIFY(f.readAll() == before);
+        }
+        // The dialog, from the view's Export button: the pixel size as the fields change, OK only
+        // for a size that can be exported.
+        QTest::mouseClick(slice->findChild<QToolButton*>("slice_export"), Qt::LeftButton);
+        gui::SliceExportDialog* dialog = nullptr;
+        QTRY_VERIFY((dialog = w->findChild<gui::SliceExportDialog*>("slice_export_dialog")) != nullptr);
+        auto* ok = dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
+        dialog->findChild<QComboBox*>("export_unit")->setCurrentText("px");
+        dialog->findChild<QDoubleSpinBox*>("export_width")->setValue(640);
+        QVERIFY2(dialog->size_label()->text().startsWith("640 x "), qPrintable(dialog->size_label()->text()));
+        QVERIFY(ok->isEnabled());
+        dialog->findChild<QDoubleSpinBox*>("export_width")->setValue(9000);
+        QVERIFY2(dialog->size_label()->text().contains("too large"), qPrintable(dialog->size_label()->text()));
+        QVERIFY(!ok->isEnabled());
+        dialog->findChild<QDoubleSpinBox*>("export_width")->setValue(640);
+        dialog->findChild<QLineEdit*>("export_path")->setText(m_dir.filePath("dialog.png"));
+        QTest::mouseClick(ok, Qt::LeftButton);
+        QTRY_VERIFY(QFile::exists(m_dir.filePath("dialog.png")));
+        QCOMPARE(QImage(m_dir.filePath("dialog.png")).width(), 640);
+    }
+
     void view3d_fits_the_box_and_outlines_the_pick() {
         for (const QSize size : {QSize(1024, 768), QSize(1280, 860), QSize(1600, 1000)}) {
             auto w = std::make_unique<MainWindow>();
@@ -982,6 +1121,75 @@ private slots:
             w->view3d()->canvas()->snapshot();
         }
         qInfo("3D recolour + redraw on 8000 particles: %.1f ms", static_cast<double>(timer.elapsed()) / 10.0);
+    }
+
+    // Not a test (not registered with CTest): opens the packing $PACKLAB_GUI_LARGE_PACKING and
+    // prints the load time, peak memory and the 3D and slice frame times, wall and CPU (the
+    // process's CPU includes llvmpipe's threads). Run by bench/gui_large.sh on 1e5 and 1e6 spheres.
+    void bench_large_packing() {
+        const QString path = qEnvironmentVariable("PACKLAB_GUI_LARGE_PACKING");
+        if (path.isEmpty()) QSKIP("set PACKLAB_GUI_LARGE_PACKING");
+        auto cpu = [] {
+            timespec t{};
+            clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+            return t.tv_sec + 1e-9 * t.tv_nsec;
+        };
+        auto peak_mb = [] {
+            std::ifstream status("/proc/self/status");
+            std::string line;
+            while (std::getline(status, line))
+                if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+            return 0.0;
+        };
+        QElapsedTimer wall;
+        auto report = [&](const char* what, int frames, double wall0, double cpu0) {
+            const double w = (wall.nsecsElapsed() * 1e-9 - wall0) / frames, c = (cpu() - cpu0) / frames;
+            qInfo("%-34s %9.3f s wall %9.3f s cpu  (per frame, %d frames)", what, w, c, frames);
+        };
+        wall.start();
+        auto w = window_with();
+        const double mb0 = peak_mb();
+        double w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
+        QVERIFY2(w->open_path(path), qPrintable(w->last_error()));
+        w->show_tab("3D");
+        w->view3d()->canvas()->snapshot();
+        qInfo("%zu particles; window %dx%d", w->current_document()->frame.size(), w->view3d()->canvas()->width(),
+              w->view3d()->canvas()->height());
+        report("open + first 3D frame", 1, w0, c0);
+        qInfo("peak memory %.0f MB (%.0f MB before opening)", peak_mb(), mb0);
+        auto* renderer3d = w->view3d()->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
+        auto* interactor = w->view3d()->canvas()->render_window()->GetInteractor();
+        // A drag: the interactor says so (LOD), the camera turns, each frame is rendered.
+        const int frames = 5;
+        w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
+        interactor->InvokeEvent(vtkCommand::StartInteractionEvent);
+        for (int k = 0; k < frames; ++k) {
+            renderer3d->GetActiveCamera()->Azimuth(5.0);
+            w->view3d()->canvas()->snapshot();
+        }
+        report("3D rotate (while dragging)", frames, w0, c0);
+        w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
+        interactor->InvokeEvent(vtkCommand::EndInteractionEvent);
+        w->view3d()->canvas()->snapshot();
+        report("3D frame after the drag", 1, w0, c0);
+        w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
+        w->show_tab("Slice");
+        w->slice()->canvas()->snapshot();
+        report("first slice frame", 1, w0, c0);
+        w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
+        for (int k = 0; k < frames; ++k) {
+            w->slice()->position_slider()->setValue(300 + 50 * k);  // rebuilds the slab
+            w->slice()->canvas()->snapshot();
+        }
+        report("slice slider move", frames, w0, c0);
+        auto* renderer2d = w->slice()->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
+        w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
+        for (int k = 0; k < frames; ++k) {
+            renderer2d->GetActiveCamera()->Zoom(1.1);
+            w->slice()->canvas()->snapshot();
+        }
+        report("slice zoom (no rebuild)", frames, w0, c0);
+        qInfo("peak memory %.0f MB", peak_mb());
     }
 
     // Not a test (not registered with CTest): opens the run folder $PACKLAB_GUI_TOUR_RUN, goes

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <fmt/format.h>
 
@@ -486,6 +487,49 @@ TEST(RenderCli, BadInputIsOneLineExitTwoAndNoFile) {
                    dir, out, "--width 20000: an image edge must be 16 to 8192");
     expect_refusal("render history " + (dir / "history.csv").string() + o, dir, out, "history.csv");
     expect_refusal("render panel " + packing + " " + packing + " --titles onlyone" + o, dir, out, "--titles");
+}
+
+// The pHYs chunk's 9 data bytes of a PNG file, or "" without one (PNG 1.2, 4.2.4.2), read here
+// byte by byte, with its CRC checked by zlib, not by the writer's own code.
+std::string phys_chunk(const fs::path& png) {
+    const std::string s = slurp(png);
+    const std::size_t at = s.find("pHYs");
+    if (at == std::string::npos || at < 4 || at + 4 + 9 + 4 > s.size()) return "";
+    const std::string data = s.substr(at + 4, 9);
+    const auto crc = crc32(0L, reinterpret_cast<const Bytef*>(s.data() + at), 4 + 9);
+    std::uint32_t stored = 0;
+    for (int k = 0; k < 4; ++k) stored = stored << 8 | static_cast<unsigned char>(s[at + 13 + static_cast<std::size_t>(k)]);
+    return stored == static_cast<std::uint32_t>(crc) ? data : "bad crc";
+}
+
+TEST(RenderCli, SliceAtAChosenWidthAndDpi) {
+    const fs::path dir = fresh("dpi");
+    const std::string packing = (dir / "known.packing").string();
+    packlab::write_packing(packing, known_packing());
+    // 1200 px at 300 dpi (4 in): the image has the asked size, square without --height, and records
+    // 300 / 0.0254 m = 11811.02 -> 11811 pixels per metre in x and y, unit 1 (the metre).
+    ASSERT_EQ(run("render slice " + packing + " --width 1200 --dpi 300 -o " + (dir / "print.png").string(), dir), 0)
+        << slurp(dir / "stderr.txt");
+    const Image img = read_png(dir / "print.png");
+    EXPECT_EQ(img.width, 1200);
+    EXPECT_EQ(img.height, 1200);
+    const std::string expected_phys("\x00\x00\x2e\x23\x00\x00\x2e\x23\x01", 9);
+    EXPECT_EQ(phys_chunk(dir / "print.png"), expected_phys);
+    // Without --dpi there is no resolution in the file; --height still sets the height.
+    ASSERT_EQ(run("render slice " + packing + " --width 300 --height 200 -o " + (dir / "screen.png").string(), dir), 0);
+    EXPECT_EQ(read_png(dir / "screen.png").height, 200);
+    EXPECT_EQ(phys_chunk(dir / "screen.png"), "");
+    // A bad dpi: one line, exit 2, and the image already there is left as it was.
+    const std::string before = slurp(dir / "print.png");
+    for (const char* bad : {"0", "-300", "20000"}) {
+        SCOPED_TRACE(bad);
+        EXPECT_EQ(run("render slice " + packing + " --width 1200 --dpi " + bad + " -o " + (dir / "print.png").string(), dir), 2);
+        const std::string err = slurp(dir / "stderr.txt");
+        EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+        EXPECT_NE(err.find("--dpi"), std::string::npos) << err;
+        EXPECT_EQ(slurp(dir / "print.png"), before);
+    }
+    EXPECT_NE(slurp(dir / "stderr.txt").find("packlab: error: "), std::string::npos);
 }
 
 TEST(RenderCli, EveryRenderCommandWorksWithADisplaySetAndNeverConnects) {

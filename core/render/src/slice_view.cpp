@@ -193,6 +193,10 @@ void check_options(const Frame& frame, const SliceOptions& o) {
     detail::check_coloring("slice", frame, o.color_by, o.values, o.colormap);
 }
 
+// Depths along the normal (the camera looks down -w from +w): particles |w| < L, the outline of a
+// picked particle 1.1 L, the mask over the periodic images outside the face 1.2 L, overlays 1.3 L.
+constexpr double outline_depth = 1.1, mask_depth = 1.2, overlay_depth = 1.3;
+
 bool has_legend(const Frame& frame, const SliceOptions& o) {
     return o.color_by == "species" && detail::species_present(frame).size() > 1;
 }
@@ -338,8 +342,7 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
     const Rgb bg = background_color(), fg = foreground_color();
     renderer->SetBackground(bg[0], bg[1], bg[2]);
 
-    // Depths (the camera looks down -w): particles |w| < L, mask 1.2 L, overlays 1.3 L.
-    const double w_mask = 1.2 * L, w_over = 1.3 * L;
+    const double w_mask = mask_depth * L, w_over = overlay_depth * L;
 
     vtkNew<vtkUnsignedCharArray> colors;
     colors->SetNumberOfComponents(3);
@@ -511,6 +514,34 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
     cam->SetParallelScale(0.5 * (rect.v_max - rect.v_min));
     cam->SetClippingRange(dist - 2.0 * L, dist + 2.0 * L);
     return slab.size();
+}
+
+long pick_in_slice(const Frame& frame, const SliceOptions& o, double u, double v) {
+    const double L = frame.box_edge;
+    if (!(u >= 0.0 && u <= L && v >= 0.0 && v <= L)) return -1;
+    long best = -1;
+    double best_top = -INFINITY;
+    for (const SlabParticle& m : particles_in_slab(frame, o)) {
+        const double d2 = (u - m.u) * (u - m.u) + (v - m.v) * (v - m.v);
+        if (!(d2 <= m.radius * m.radius)) continue;
+        const double top = o.style == SliceOptions::Style::spheres ? m.w + std::sqrt(m.radius * m.radius - d2) : m.w;
+        if (top > best_top) best_top = top, best = static_cast<long>(m.index);
+    }
+    return best;
+}
+
+vtkSmartPointer<vtkActor> slice_outline(const Frame& frame, const SliceOptions& o, long index, const Rgb& color) {
+    if (index < 0 || static_cast<std::size_t>(index) >= frame.size()) return nullptr;
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkCellArray> lines;
+    for (const SlabParticle& m : particles_in_slab(frame, o))
+        if (m.index == static_cast<std::size_t>(index))
+            add_circle(pts, nullptr, lines, m.u, m.v, 1.15 * m.radius, outline_depth * frame.box_edge, 48);
+    if (lines->GetNumberOfCells() == 0) return nullptr;
+    vtkNew<vtkPolyData> data;
+    data->SetPoints(pts);
+    data->SetLines(lines);
+    return flat_actor(data, color, 3.0);
 }
 
 ScaleBar scale_bar_for(double reference_radius, double span) {

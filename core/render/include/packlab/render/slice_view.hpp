@@ -6,8 +6,12 @@
 #include <string>
 #include <vector>
 
-#include "packlab/metric.hpp"
+#include <vtkSmartPointer.h>
 
+#include "packlab/metric.hpp"
+#include "packlab/render/style.hpp"
+
+class vtkActor;
 class vtkRenderer;
 class vtkRenderWindow;
 
@@ -61,6 +65,17 @@ SliceRect slice_rect(const Frame& frame, const SliceOptions& options, double asp
 // renderer to its window first), else 1. Returns the number of entries drawn (images included,
 // as particles_in_slab). UserError when the slab holds no particle or the options are invalid.
 std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOptions& options);
+
+// The particle drawn on top at in-plane point (u, v) (m, as SlabParticle) of the slice add_slice
+// draws with `options`: of the members whose drawn disk covers the point, the one whose drawn
+// surface is nearest the viewer (spheres: w + sqrt(r^2 - d^2); disks: w). Returns the frame index,
+// or -1 outside the box face (the mask covers the periodic images there) or over no particle.
+long pick_in_slice(const Frame& frame, const SliceOptions& options, double u, double v);
+
+// An outline (a ring 1.15 x the drawn radius, in `color`) around every drawn image of particle
+// `index` in the slice add_slice draws with `options`, above the particles and below the mask; add
+// it to that renderer. Null when the particle is not in the slab.
+vtkSmartPointer<vtkActor> slice_outline(const Frame& frame, const SliceOptions& options, long index, const Rgb& color);
 
 // Panels: one viewport per item, side by side in one row, each with its title.
 struct PanelItem {

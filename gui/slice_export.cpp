@@ -1,0 +1,64 @@
+#include "slice_export.hpp"
+
+#include <fmt/format.h>
+#include <vtkCamera.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkOpenGLRenderWindow.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <cmath>
+
+#include "packlab/error.hpp"
+#include "packlab/packing.hpp"
+#include "packlab/render/image_file.hpp"
+#include "slice_overlay.hpp"
+#include "vtk_canvas.hpp"
+
+namespace packlab::gui {
+
+SliceExportSize slice_export_size(double width, const std::string& unit, double dpi, int view_width, int view_height) {
+    if (unit != "px" || dpi > 0.0) render::check_dpi(dpi);
+    SliceExportSize size;
+    size.width = render::pixels_for_length(width, unit, dpi);
+    size.dpi = dpi;
+    if (view_width < 1 || view_height < 1) throw UserError("export: the slice view has no size yet");
+    const double height = static_cast<double>(size.width) * view_height / view_width;
+    size.height = height >= 1e9 ? 1000000000 : std::max(1, static_cast<int>(std::lround(height)));
+    render::check_image_size(size.width, size.height);
+    return size;
+}
+
+std::size_t export_slice_png(const Frame& frame, const render::SliceOptions& options, vtkCamera* camera,
+                             int view_width, const SliceExportSize& size, const std::string& png_path) {
+    render::check_image_size(size.width, size.height);
+    // A window of its own, offscreen, at the asked size: the view's window keeps the widget's size.
+    vtkSmartPointer<vtkRenderWindow> window = vtkSmartPointer<vtkRenderWindow>::New();
+    if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window)) prepare_render_window(gl);
+    window->SetOffScreenRendering(1);
+    window->SetSize(size.width, size.height);
+    vtkNew<vtkRenderer> renderer;
+    window->AddRenderer(renderer);
+    const std::size_t drawn = render::add_slice(renderer, frame, options);
+    // The view's pan and zoom: the height follows the view's aspect, so the same world rectangle.
+    if (camera) renderer->GetActiveCamera()->DeepCopy(camera);
+    SliceOverlay overlay;
+    overlay.attach(renderer, frame.reference_radius, options.axis, double(size.width) / std::max(1, view_width));
+    window->Render();
+    vtkNew<vtkWindowToImageFilter> grab;
+    grab->SetInput(window);
+    grab->SetInputBufferTypeToRGB();
+    grab->ReadFrontBufferOff();
+    grab->Update();
+    int dims[3];
+    grab->GetOutput()->GetDimensions(dims);
+    if (dims[0] != size.width || dims[1] != size.height)
+        throw UserError(fmt::format("export: the offscreen render gave {}x{} pixels for {}x{}", dims[0], dims[1],
+                                    size.width, size.height));
+    write_file_atomically(png_path, render::png_bytes(grab->GetOutput(), size.dpi));
+    return drawn;
+}
+
+}  // namespace packlab::gui
