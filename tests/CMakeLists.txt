@@ -154,3 +154,8 @@ add_dependencies(test_lammps_export packlab vem pore_size density_fluctuation vo
 # 4 LAMMPS runs of a few seconds each.
 packlab_add_test(test_study_lammps scale)
 add_dependencies(test_study_lammps packlab vem pore_size density_fluctuation voronoi coordination)
+# bench/engines.sh (issue 16) at a toy size, both engines, as bench/README.md tells a user to run it.
+add_test(NAME bench_engines_smoke
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/bench/engines_smoke.sh" "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}")
+set_tests_properties(bench_engines_smoke PROPERTIES LABELS scale TIMEOUT 300
+  ENVIRONMENT "OMP_WAIT_POLICY=passive")
