@@ -105,7 +105,7 @@ for n in $sizes; do
         read -r wall user sys kb < "$out.time"
         read -r stages cn last b c f < <(summarise_packlab "$out")
         printf '%-7s %-8s %-4s %8.1f %8.1f %7.1f %6s %6s  to last cycle %s: blow-up %s, cycles %s; refinement %s\n' \
-            "$n" packlab "$t" "$wall" "$(echo "$user + $sys" | bc)" "$(echo "$kb / 1024" | bc -l)" "$stages" "$cn" "$last" "$b" "$c" "$f"
+            "$n" packlab "$t" "$wall" "$(awk -v u="$user" -v s="$sys" 'BEGIN {print u + s}')" "$(awk -v k="$kb" 'BEGIN {print k / 1024}')" "$stages" "$cn" "$last" "$b" "$c" "$f"
     done
     if [[ -n "$ranks" ]]; then
         deck="$work/deck-$n"
@@ -122,6 +122,6 @@ for n in $sizes; do
         read -r wall user sys kb < "$work/lammps-$n-np$r.time"
         read -r stages cn pair neigh comm modify other < <(summarise_lammps "$run")
         printf '%-7s %-8s %-4s %8.1f %8.1f %7.1f %6s %6s  Pair %s, Neigh %s, Comm %s, Modify %s (fixes: damping, adapt), Other %s\n' \
-            "$n" lammps "$r" "$wall" "$(echo "$user + $sys" | bc)" "$(echo "$kb / 1024" | bc -l)" "$stages" "$cn" "$pair" "$neigh" "$comm" "$modify" "$other"
+            "$n" lammps "$r" "$wall" "$(awk -v u="$user" -v s="$sys" 'BEGIN {print u + s}')" "$(awk -v k="$kb" 'BEGIN {print k / 1024}')" "$stages" "$cn" "$pair" "$neigh" "$comm" "$modify" "$other"
     done
 done

@@ -12,4 +12,4 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libgtest-dev libbenchmark-dev libgsl-dev libcgal-dev nlohmann-json3-dev libxxhash-dev zlib1g-dev \
   libvtk9-dev libosmesa6-dev \
   libvtk9-qt-dev qtbase5-dev xvfb xauth \
-  lammps openmpi-bin
+  lammps openmpi-bin time python3
