@@ -111,12 +111,17 @@ void bm_neighbor_build(benchmark::State& st, const std::string& name, int thread
     pairs.n_species = static_cast<int>(w->scene.engine.species.size());
     pairs.listed.assign(static_cast<std::size_t>(pairs.n_species * pairs.n_species), 0);
     for (std::size_t p = 0; p < pairs.listed.size(); ++p) pairs.listed[p] = w->scene.engine.laws[p].present ? 1 : 0;
-    packlab::NeighborList list;
+    // In the engine's layout: its force kernel's group width (uniform law: no pair types).
+    const packlab::ForceKernel kernel = engine.force_kernel();
+    const int width = kernel == packlab::ForceKernel::avx512 ? 8 : kernel == packlab::ForceKernel::avx2 ? 4 : 1;
+    packlab::GroupedNeighborList list;
     for (auto _ : st) {
-        packlab::build_neighbor_list(s, engine.box(), w->scene.engine.skin, pairs, list, threads > 1);
+        packlab::build_neighbor_list(s, engine.box(), w->scene.engine.skin, pairs, width, false, list, threads > 1);
         benchmark::DoNotOptimize(list.neighbors.data());
     }
-    st.counters["pairs"] = static_cast<double>(list.pair_count());
+    std::int64_t listed = 0;
+    for (const std::int32_t c : list.count) listed += c;
+    st.counters["pairs"] = static_cast<double>(listed / 2);
     st.counters["particles_per_s"] =
         benchmark::Counter(static_cast<double>(s.size()), benchmark::Counter::kIsIterationInvariantRate);
 }

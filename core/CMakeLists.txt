@@ -6,7 +6,6 @@ add_library(packlab_core SHARED
   src/neighbor_list.cpp
   src/engine.cpp
   src/force_kernel.cpp
-  src/grouped_list.cpp
   src/simd_forces_avx2.cpp
   src/simd_forces_avx512.cpp
   src/placement.cpp

@@ -113,7 +113,7 @@ void Engine::radii_changed() {
     }
     compute_time_step();
     // Growth since the last rebuild counts against the skin like displacement does.
-    if (m_list.offsets.size() != m_state.size() + 1 || m_r0.size() != m_state.size()) {
+    if (m_list.particles != static_cast<std::int64_t>(m_state.size()) || m_r0.size() != m_state.size()) {
         rebuild();
         return;
     }
@@ -173,30 +173,35 @@ void Engine::rebuild() {
     }
     // With shear history the old list is kept to carry the springs over; without, its storage is
     // reused (fresh buffers cost page faults every rebuild).
-    NeighborList old;
+    GroupedNeighborList old;
     if (m_shear) {
         old = std::move(m_list);
-        m_list = NeighborList{};
+        m_list = GroupedNeighborList{};
     }
     std::vector<double> old_sx = std::move(m_shear_x), old_sy = std::move(m_shear_y), old_sz = std::move(m_shear_z);
     std::vector<std::int64_t> old_ids = std::move(m_list_ids);
     try {
-        build_neighbor_list(m_state, m_box, m_config.skin, m_pairs, m_list, runs_parallel());
+        // Straight into the force loop's layout: the vector kernels' groups (with each slot's pair
+        // type when the laws differ), or compressed rows (width 1) for the scalar loop.
+        const int width = m_kernel == ForceKernel::avx512 ? 8 : m_kernel == ForceKernel::avx2 ? 4 : 1;
+        const bool pair_types = m_kernel != ForceKernel::scalar && !m_uniform_law;
+        build_neighbor_list(m_state, m_box, m_config.skin, m_pairs, width, pair_types, m_list, runs_parallel());
     } catch (const std::invalid_argument& e) {
         throw UserError(fmt::format("the periodic box is too small for these particles: {}", e.what()));
     }
     if (m_shear) {
-        // Carry each contact's shear force over to the new list (both lists are sorted by id).
+        // Carry each contact's shear force over to the new list (both lists are sorted by id; with
+        // friction the list is the scalar loop's, width 1).
         const std::size_t slots = m_list.neighbors.size();
         m_shear_x.assign(slots, 0.0); m_shear_y.assign(slots, 0.0); m_shear_z.assign(slots, 0.0);
         m_list_ids.resize(slots);
         for (std::size_t k = 0; k < slots; ++k) m_list_ids[k] = m_state.id[m_list.neighbors[k]];
-        const bool had_history = old.offsets.size() == N + 1 && !old_ids.empty();
+        const bool had_history = old.particles == static_cast<std::int64_t>(N) && !old_ids.empty();
         for (std::size_t i = 0; had_history && i < N; ++i) {
             const std::size_t before = order.empty() ? i : static_cast<std::size_t>(order[i]);
-            std::int32_t a = old.offsets[before];
-            const std::int32_t a_end = old.offsets[before + 1];
-            for (std::int32_t k = m_list.offsets[i]; k < m_list.offsets[i + 1]; ++k) {
+            std::int32_t a = old.start[before];
+            const std::int32_t a_end = a + old.count[before];
+            for (std::int32_t k = m_list.start[i]; k < m_list.start[i] + m_list.count[i]; ++k) {
                 while (a < a_end && old_ids[a] < m_list_ids[k]) ++a;
                 if (a < a_end && old_ids[a] == m_list_ids[k]) {
                     m_shear_x[k] = old_sx[a]; m_shear_y[k] = old_sy[a]; m_shear_z[k] = old_sz[a];
@@ -204,9 +209,6 @@ void Engine::rebuild() {
             }
         }
     }
-    if (m_kernel != ForceKernel::scalar)
-        group_neighbor_list(m_list, m_kernel == ForceKernel::avx512 ? 8 : 4,
-                            m_uniform_law ? nullptr : m_state.species.data(), m_ns, m_grouped);
     m_x0 = m_state.x; m_y0 = m_state.y; m_z0 = m_state.z; m_r0 = m_state.radius;
     refresh_bodies();
     m_disp = 0.0;
@@ -243,7 +245,9 @@ void Engine::step_kernel() {
     const double* __restrict inv_m = s.inv_mass.data();
     const int* __restrict sp = s.species.data();
     const std::int64_t* __restrict id = s.id.data();
-    const std::int32_t* __restrict off = m_list.offsets.data();
+    // The scalar loop's list has width 1: particle i's row is nb[row_start[i] .. row_start[i] + listed[i]).
+    const std::int32_t* __restrict row_start = m_list.start.data();
+    const std::int32_t* __restrict listed = m_list.count.data();
     const std::int32_t* __restrict nb = m_list.neighbors.data();
     const double* __restrict kn = m_kn.data();
     const double* __restrict ks = m_ks.data();
@@ -266,8 +270,8 @@ void Engine::step_kernel() {
         vec.n = n;
         vec.x = x; vec.y = y; vec.z = z; vec.r = r; vec.vx = vx; vec.vy = vy; vec.vz = vz; vec.m = m; vec.id = id;
         vec.body = reinterpret_cast<const double*>(body);
-        vec.list = {m_grouped.start.data(), m_grouped.rows.data(), m_grouped.count.data(), m_grouped.neighbors.data(),
-                    m_grouped.pair.empty() ? nullptr : m_grouped.pair.data()};
+        vec.list = {m_list.start.data(), m_list.rows.data(), m_list.count.data(), m_list.neighbors.data(),
+                    m_list.pair.empty() ? nullptr : m_list.pair.data()};
         // With one law, entry 0 holds it (pair types then all read index 0).
         std::size_t first = 0;
         while (m_uniform_law && first + 1 < m_pairs.listed.size() && !m_pairs.listed[first]) ++first;
@@ -287,7 +291,7 @@ void Engine::step_kernel() {
     upd.local_damping = Local ? alpha : 0.0;
     upd.viscous_damping = GlobalViscous ? c_visc : 0.0;
     upd.edge = box.edge();
-    const std::int64_t groups = m_grouped.groups();
+    const std::int64_t groups = m_list.groups();
     const bool avx512 = m_kernel == ForceKernel::avx512;
 
 #pragma omp parallel if (runs_parallel())
@@ -308,7 +312,7 @@ void Engine::step_kernel() {
             const int row = sp[i] * ns;
             double fxi = 0.0, fyi = 0.0, fzi = 0.0;
             double txi = 0.0, tyi = 0.0, tzi = 0.0;
-            for (std::int32_t k = off[i]; k < off[i + 1]; ++k) {
+            for (std::int32_t k = row_start[i]; k < row_start[i] + listed[i]; ++k) {
                 const std::int32_t j = nb[k];
                 const Body& bj = body[j];
                 const double dx = box.image(xi - bj.x);
@@ -488,8 +492,9 @@ Diagnostics Engine::diagnostics() const {
         out.momentum[0] += m * s.vx[i]; out.momentum[1] += m * s.vy[i]; out.momentum[2] += m * s.vz[i];
         unbalanced_sum += std::sqrt(s.fx[i] * s.fx[i] + s.fy[i] * s.fy[i] + s.fz[i] * s.fz[i]);
         if (!std::isfinite(s.x[i] + s.y[i] + s.z[i] + s.vx[i] + s.vy[i] + s.vz[i])) ++out.non_finite;
-        for (std::int32_t k = m_list.offsets[i]; k < m_list.offsets[i + 1]; ++k) {
-            const std::int32_t j = m_list.neighbors[k];
+        for (std::int32_t nth = 0; nth < m_list.count[i]; ++nth) {
+            const std::int64_t k = m_list.slot(static_cast<std::int64_t>(i), nth);
+            const std::int32_t j = m_list.neighbors[static_cast<std::size_t>(k)];
             if (s.id[j] < s.id[i]) continue;  // each pair once
             const double dx = m_box.image(s.x[i] - s.x[j]), dy = m_box.image(s.y[i] - s.y[j]),
                          dz = m_box.image(s.z[i] - s.z[j]);

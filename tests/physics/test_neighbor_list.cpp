@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <string>
+
 #include "engine_fixture.hpp"
 #include "packlab/neighbor_list.hpp"
 
@@ -66,6 +69,88 @@ TEST(NeighborList, IsTheSameForAnyThreadCount) {
         build_neighbor_list(s, PeriodicBox(box), 0.25, pairs, list, true);
         EXPECT_EQ(list.offsets, serial.offsets) << threads << " threads";
         EXPECT_EQ(list.neighbors, serial.neighbors) << threads << " threads";
+    }
+    omp_set_num_threads(saved);
+}
+
+// The engine keeps only the list in its force loop's layout (groups of 8 or 4 lanes, or width 1),
+// built directly: it must hold exactly the brute-force rows, lane-interleaved, with zero padding,
+// each group's longest row, and each slot's pair type, whether or not the particles are in cell
+// order (the engine sorts them; then the build reads the State's columns instead of a copy).
+TEST(NeighborList, GroupedBuildHoldsTheBruteForceRowsInEachWidth) {
+    const PairTable pairs = two_species_only_self_pairs();
+    const double skin = 0.25;
+    const double box = 5.0 * 2.25;
+    State unsorted = random_state(301, box, 5, true);
+    State sorted = unsorted;
+    // In the build's own cells (2 r_max + skin), as the engine sorts them.
+    const double r_max = *std::max_element(unsorted.radius.begin(), unsorted.radius.end());
+    sorted.permute(spatial_order(sorted, PeriodicBox(box), 2.0 * r_max + skin));
+    for (const State* s : {&unsorted, &sorted}) {
+        const NeighborList brute = brute_force_neighbor_list(*s, PeriodicBox(box), skin, pairs);
+        for (int width : {1, 3, 4, 8, 16}) {
+            GroupedNeighborList g;
+            build_neighbor_list(*s, PeriodicBox(box), skin, pairs, width, true, g);
+            const auto n = static_cast<std::int64_t>(s->size());
+            const std::int64_t groups = (n + width - 1) / width;
+            const std::string what = std::string(s == &sorted ? "cell order" : "random order") + ", width " +
+                                     std::to_string(width);
+            ASSERT_EQ(g.width, width) << what;
+            ASSERT_EQ(g.particles, n) << what;
+            ASSERT_EQ(g.groups(), groups) << what;
+            ASSERT_EQ(g.count.size(), static_cast<std::size_t>(groups * width)) << what;
+            ASSERT_EQ(g.pair.size(), g.neighbors.size()) << what;
+            std::int64_t slots = 0;
+            for (std::int64_t grp = 0; grp < groups; ++grp) {
+                EXPECT_EQ(g.start[grp], slots) << what << ", group " << grp;
+                std::int32_t longest = 0;
+                for (std::int64_t l = 0; l < width; ++l) {
+                    const std::int64_t i = grp * width + l;
+                    const std::int32_t want = i < n ? brute.offsets[i + 1] - brute.offsets[i] : 0;
+                    ASSERT_EQ(g.count[i], want) << what << ", particle " << i;
+                    longest = std::max(longest, want);
+                }
+                ASSERT_EQ(g.rows[grp], longest) << what << ", group " << grp;
+                for (std::int64_t l = 0; l < width; ++l) {
+                    const std::int64_t i = grp * width + l;
+                    for (std::int32_t m = 0; m < longest; ++m) {
+                        const std::int64_t k = g.start[grp] + m * width + l;
+                        ASSERT_EQ(g.slot(i, m), k);
+                        if (m < g.count[i]) {
+                            const std::int32_t j = brute.neighbors[brute.offsets[i] + m];
+                            ASSERT_EQ(g.neighbors[k], j) << what << ", particle " << i << ", neighbour " << m;
+                            ASSERT_EQ(g.pair[k], s->species[i] * 2 + s->species[j]) << what;
+                        } else {
+                            ASSERT_EQ(g.neighbors[k], 0) << what << ", padding of particle " << i;
+                            ASSERT_EQ(g.pair[k], 0) << what << ", padding of particle " << i;
+                        }
+                    }
+                }
+                slots += static_cast<std::int64_t>(longest) * width;
+            }
+            EXPECT_EQ(static_cast<std::int64_t>(g.neighbors.size()), slots) << what;
+        }
+    }
+}
+
+// The grouped build splits the groups between threads; the list must not depend on the split.
+TEST(NeighborList, GroupedBuildIsTheSameForAnyThreadCount) {
+    const PairTable pairs = two_species_only_self_pairs();
+    const double box = 6.0 * 2.25;
+    const State s = random_state(1001, box, 19, true);
+    GroupedNeighborList serial;
+    build_neighbor_list(s, PeriodicBox(box), 0.25, pairs, 8, true, serial, false);
+    ASSERT_GT(serial.neighbors.size(), 1000u);
+    const int saved = omp_get_max_threads();
+    for (int threads : {1, 2, 3, 7}) {
+        omp_set_num_threads(threads);
+        GroupedNeighborList list;
+        build_neighbor_list(s, PeriodicBox(box), 0.25, pairs, 8, true, list, true);
+        EXPECT_EQ(list.start, serial.start) << threads << " threads";
+        EXPECT_EQ(list.rows, serial.rows) << threads << " threads";
+        EXPECT_EQ(list.count, serial.count) << threads << " threads";
+        EXPECT_EQ(list.neighbors, serial.neighbors) << threads << " threads";
+        EXPECT_EQ(list.pair, serial.pair) << threads << " threads";
     }
     omp_set_num_threads(saved);
 }

@@ -109,14 +109,14 @@ private:
     State m_state;
     PeriodicBox m_box;
     PairTable m_pairs;
-    NeighborList m_list;
+    // The Verlet list, in the force loop's layout: groups of the vector kernel's width, or width 1
+    // (compressed rows) for the scalar loop.
+    GroupedNeighborList m_list;
     int m_ns = 0;
     std::vector<double> m_kn, m_ks, m_gamma, m_mu;   // per species pair, contact (series) values
     bool m_shear = false, m_viscous_normal = false;
     bool m_uniform_law = false;   // every listed pair has the same K_n and gamma_n
     ForceKernel m_kernel = ForceKernel::scalar;
-    // The list regrouped for the vector kernel (empty with the scalar one), rebuilt with m_list.
-    GroupedNeighborList m_grouped;
     // Shear force on i from each listed neighbour (parallel to m_list.neighbors), with the
     // neighbour's stable id so the history survives rebuilds and reordering.
     std::vector<double> m_shear_x, m_shear_y, m_shear_z;
