@@ -3,6 +3,7 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QMouseEvent>
+#include <QTimer>
 #include <QToolButton>
 #include <QVBoxLayout>
 #include <vtkActor.h>
@@ -11,6 +12,10 @@
 #include <vtkCamera.h>
 #include <vtkCaptionActor2D.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkMapper.h>
+#include <vtkPolyData.h>
+#include <vtkRenderWindowInteractor.h>
 #include <vtkNew.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
@@ -76,6 +81,52 @@ View3DWidget::View3DWidget(QWidget* parent) : QWidget(parent) {
     layout->addWidget(m_canvas, 1);
     layout->addWidget(m_info);
     m_canvas->installEventFilter(this);
+    // Rotate and zoom with the trackball camera (what the default style switch picks), set here so
+    // that its start and end of interaction can be observed for the level of detail.
+    vtkNew<vtkInteractorStyleTrackballCamera> style;
+    auto on = [](vtkObject*, unsigned long event, void* self, void*) {
+        auto* view = static_cast<View3DWidget*>(self);
+        if (event == vtkCommand::StartInteractionEvent) view->start_moving();
+        else view->stop_moving();
+    };
+    for (unsigned long event : {vtkCommand::StartInteractionEvent, vtkCommand::EndInteractionEvent}) {
+        vtkNew<vtkCallbackCommand> callback;
+        callback->SetCallback(on);
+        callback->SetClientData(this);
+        style->AddObserver(event, callback);
+    }
+    m_canvas->render_window()->GetInteractor()->SetInteractorStyle(style);
+    m_settle = new QTimer(this);
+    m_settle->setSingleShot(true);
+    m_settle->setInterval(settle_ms);
+    connect(m_settle, &QTimer::timeout, this, [this] {
+        vtkActor* full = render::view3d_spheres(m_canvas->render_window()->GetRenderers()->GetFirstRenderer());
+        if (!m_coarse || !full) return;
+        full->VisibilityOn();
+        m_coarse->VisibilityOff();
+        m_canvas->redraw();
+    });
+}
+
+void View3DWidget::start_moving() {
+    vtkActor* full = render::view3d_spheres(m_canvas->render_window()->GetRenderers()->GetFirstRenderer());
+    if (!m_coarse || !full) return;
+    m_settle->stop();
+    full->VisibilityOff();
+    m_coarse->VisibilityOn();
+}
+
+void View3DWidget::stop_moving() {
+    if (m_coarse) m_settle->start();
+}
+
+std::size_t View3DWidget::spheres_shown() const {
+    vtkRenderer* renderer = m_canvas->render_window()->GetRenderers()->GetFirstRenderer();
+    vtkActor* full = m_has_scene ? render::view3d_spheres(renderer) : nullptr;
+    vtkActor* shown = m_coarse && m_coarse->GetVisibility() ? m_coarse.Get() : full;
+    if (!shown || !shown->GetVisibility()) return 0;
+    auto* data = vtkPolyData::SafeDownCast(shown->GetMapper()->GetInput());
+    return data ? static_cast<std::size_t>(data->GetNumberOfPoints()) : 0;
 }
 
 void View3DWidget::show_frame(const Frame& frame, const render::View3DOptions& options, bool keep_camera) {
@@ -88,6 +139,12 @@ void View3DWidget::show_frame(const Frame& frame, const render::View3DOptions& o
     const bool same_frame = m_frame == &frame;
     m_frame = nullptr;
     render::add_view3d(renderer, frame, options);
+    m_settle->stop();
+    m_coarse = render::view3d_coarse_spheres(frame, options, m_detail_limit);
+    if (m_coarse) {
+        m_coarse->VisibilityOff();
+        renderer->AddActor(m_coarse);
+    }
     m_color_bar = options.color_by != "species" && options.color_bar;
     vtkCamera* cam = renderer->GetActiveCamera();
     // The default view's direction, as the pipeline set it, for Reset.
@@ -199,6 +256,8 @@ void View3DWidget::show_picked(long index) {
 
 void View3DWidget::clear() {
     m_canvas->fresh_renderer();
+    m_coarse = nullptr;
+    m_settle->stop();
     m_frame = nullptr;
     m_highlight = nullptr;
     m_picked = -1;

@@ -1,6 +1,7 @@
 // The 3D view of the open packing: imposter spheres (core/render view3d), rotate and zoom with the
 // mouse, click a particle to pick it (it is outlined); the default camera fits the whole box,
-// Reset and the six axis buttons look at it again, a triad in the corner shows x, y, z.
+// Reset and the six axis buttons look at it again, a triad in the corner shows x, y, z. A packing of
+// more than detail_limit() particles is drawn with fewer spheres while the camera moves.
 #pragma once
 #include <QWidget>
 #include <vtkSmartPointer.h>
@@ -10,6 +11,7 @@
 #include "packlab/render/view3d.hpp"
 
 class QLabel;
+class QTimer;
 class vtkActor;
 class vtkRenderer;
 
@@ -38,6 +40,15 @@ public:
     // The picked particle's outline colour: in no palette or colour map.
     static render::Rgb highlight_color() { return {1.0, 0.0, 1.0}; }
     VtkCanvas* canvas() const { return m_canvas; }
+    // Level of detail: above this many particles a drag or a wheel step draws
+    // every k-th sphere only (render::view3d_coarse_spheres), all of them once the camera has
+    // been still for settle_ms. Takes effect at the next show_frame.
+    static constexpr std::size_t default_detail_limit = 50000;
+    static constexpr int settle_ms = 250;
+    void set_detail_limit(std::size_t limit) { m_detail_limit = limit; }
+    std::size_t detail_limit() const { return m_detail_limit; }
+    // The spheres drawn now (fewer while the camera moves), 0 with nothing shown.
+    std::size_t spheres_shown() const;
 
 signals:
     void particle_picked(long index);
@@ -47,6 +58,8 @@ protected:
 
 private:
     void highlight(long index);
+    void start_moving();  // the interactor style starts an interaction: the coarse spheres
+    void stop_moving();   // it ends one: all spheres after settle_ms
     void add_triad(vtkRenderer* scene);
     double fill_x() const;  // how much of the width the box may take (the colour bar takes the right)
 
@@ -58,6 +71,9 @@ private:
     bool m_color_bar = false;
     long m_picked = -1;
     vtkSmartPointer<vtkActor> m_highlight;
+    vtkSmartPointer<vtkActor> m_coarse;  // null when the packing is small enough
+    std::size_t m_detail_limit = default_detail_limit;
+    QTimer* m_settle;
     double m_default_direction[3] = {0.0, 1.0, 0.0}, m_default_up[3] = {0.0, 0.0, 1.0};
 };
 

@@ -9,9 +9,11 @@
 #include <QLineEdit>
 #include <QElapsedTimer>
 #include <QFile>
+#include <QFileInfo>
 #include <QImage>
 #include <QLabel>
 #include <QMessageBox>
+#include <QMouseEvent>
 #include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QScrollArea>
@@ -27,6 +29,7 @@
 #include <QToolButton>
 #include <vtkCamera.h>
 #include <vtkCommand.h>
+#include <vtkInteractorObserver.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkActor2DCollection.h>
 #include <vtkDoubleArray.h>
@@ -153,8 +156,9 @@ Expected top_particle_pixel(const Frame& frame, const render::SliceOptions& o, c
 
 // Saves a screenshot for docs/gui.md in 256 colours, so that a view full of shaded spheres stays
 // a small file (< 100 kB) in the repository.
-bool save_docs_screenshot(const QImage& image, const QString& path) {
-    return image.convertToFormat(QImage::Format_Indexed8, Qt::ThresholdDither | Qt::AvoidDither).save(path, "PNG");
+// Ordered dithering keeps a view filled with shaded spheres from banding, for a larger file.
+bool save_docs_screenshot(const QImage& image, const QString& path, Qt::ImageConversionFlags dither = Qt::ThresholdDither | Qt::AvoidDither) {
+    return image.convertToFormat(QImage::Format_Indexed8, dither).save(path, "PNG");
 }
 
 // Answers the next question box named `name` with `button` once it is up.
@@ -818,6 +822,40 @@ private slots:
         }
     }
 
+    // Level of detail: a packing above the view's detail limit (here 100 of 600 particles) draws
+    // every 6th sphere (ceil(600 / 100) = 6: 100 spheres) while a drag lasts, and all 600 again
+    // once the camera has been still; a packing under the limit always draws all of them.
+    void view3d_draws_fewer_spheres_while_dragging() {
+        auto w = window_with();
+        auto* view = w->view3d();
+        view->set_detail_limit(100);
+        QVERIFY(w->open_path(QString::fromStdString(m_packing_a)));
+        w->show_tab("3D");
+        QTest::qWait(50);
+        QCOMPARE(view->spheres_shown(), std::size_t(600));
+        const double full = fraction_like(view->canvas()->snapshot(), render::palette_color(0));
+        auto* canvas = view->canvas();
+        const QPoint centre(canvas->width() / 2, canvas->height() / 2);
+        auto mouse = [&](QEvent::Type type, QPoint at, Qt::MouseButton button, Qt::MouseButtons held) {
+            QMouseEvent e(type, at, canvas->mapToGlobal(at), button, held, Qt::NoModifier);
+            QApplication::sendEvent(canvas, &e);
+        };
+        mouse(QEvent::MouseButtonPress, centre, Qt::LeftButton, Qt::LeftButton);
+        for (int k = 1; k <= 5; ++k) mouse(QEvent::MouseMove, centre + QPoint(8 * k, 3 * k), Qt::NoButton, Qt::LeftButton);
+        QCOMPARE(view->spheres_shown(), std::size_t(100));
+        const double moving = fraction_like(view->canvas()->snapshot(), render::palette_color(0));
+        QVERIFY2(moving < 0.5 * full, qPrintable(QString("%1 vs %2 of the view in species 0").arg(moving).arg(full)));
+        mouse(QEvent::MouseButtonRelease, centre + QPoint(40, 15), Qt::LeftButton, Qt::NoButton);
+        QTRY_COMPARE(view->spheres_shown(), std::size_t(600));
+        // Under the limit: no stand-in at all.
+        view->set_detail_limit(1000);
+        w->set_color_by("radius");
+        mouse(QEvent::MouseButtonPress, centre, Qt::LeftButton, Qt::LeftButton);
+        mouse(QEvent::MouseMove, centre + QPoint(30, 0), Qt::NoButton, Qt::LeftButton);
+        QCOMPARE(view->spheres_shown(), std::size_t(600));
+        mouse(QEvent::MouseButtonRelease, centre + QPoint(30, 0), Qt::LeftButton, Qt::NoButton);
+    }
+
     // Every format the core reads opens to the same particles: native, LAMMPS data, extended XYZ,
     // and plain columns with the box edge given.
     void opens_every_packing_format() {
@@ -1162,14 +1200,16 @@ private slots:
         // A drag: the interactor says so (LOD), the camera turns, each frame is rendered.
         const int frames = 5;
         w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
-        interactor->InvokeEvent(vtkCommand::StartInteractionEvent);
+        interactor->GetInteractorStyle()->InvokeEvent(vtkCommand::StartInteractionEvent);
         for (int k = 0; k < frames; ++k) {
             renderer3d->GetActiveCamera()->Azimuth(5.0);
             w->view3d()->canvas()->snapshot();
         }
         report("3D rotate (while dragging)", frames, w0, c0);
         w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
-        interactor->InvokeEvent(vtkCommand::EndInteractionEvent);
+        interactor->GetInteractorStyle()->InvokeEvent(vtkCommand::EndInteractionEvent);
+        QTest::qWait(gui::View3DWidget::settle_ms + 50);
+        w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();  // the frame, not the wait
         w->view3d()->canvas()->snapshot();
         report("3D frame after the drag", 1, w0, c0);
         w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
@@ -1182,6 +1222,13 @@ private slots:
             w->slice()->canvas()->snapshot();
         }
         report("slice slider move", frames, w0, c0);
+        // Of which finding the slab's members (a pass over every particle):
+        w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
+        std::size_t members = 0;
+        for (int k = 0; k < frames; ++k)
+            members = render::particles_in_slab(w->current_document()->frame, w->slice()->drawn_geometry()).size();
+        report("  of which the slab query", frames, w0, c0);
+        qInfo("%zu slab entries (periodic images included)", members);
         auto* renderer2d = w->slice()->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
         w0 = wall.nsecsElapsed() * 1e-9, c0 = cpu();
         for (int k = 0; k < frames; ++k) {
@@ -1235,12 +1282,17 @@ private slots:
         QVERIFY(w->scene_panel()->start_run());
         QTRY_VERIFY_WITH_TIMEOUT(!w->scene_panel()->running(), 120000);
         QCOMPARE(QString::fromStdString(w->current_document()->label), QString("readme"));
+        // At 1024x768, as docs/gui.md's screenshots, in 256 colours: a small file for the repository.
+        w->resize(1024, 768);
         w->set_color_by("coordination");
         w->show_tab("3D");
         QTest::qWait(100);
+        w->view3d()->reset_view();  // framed for this size
+        QTest::qWait(100);
         const QString path = QString(PACKLAB_BINARY_DIR) + "/gui-screenshot.png";
-        QVERIFY(w->grab().save(path, "PNG"));
-        qInfo("wrote %s", qPrintable(path));
+        QVERIFY(save_docs_screenshot(w->grab().toImage(), path, Qt::OrderedDither));
+        qInfo("wrote %s (%lld bytes)", qPrintable(path), static_cast<long long>(QFileInfo(path).size()));
+        QVERIFY2(QFileInfo(path).size() < 150 * 1024, "docs/images/gui.png should stay under 150 kB");
         QImage img(path);
         QVERIFY(!img.isNull());
         QVERIFY(fraction_like(img, render::palette_color(0)) < 0.001);  // coloured by values, not species

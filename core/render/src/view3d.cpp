@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <vtkActor.h>
+#include <vtkActorCollection.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
@@ -28,17 +29,10 @@
 
 namespace packlab::render {
 
-std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOptions& o) {
-    if (!renderer) throw UserError("view3d: no renderer");
-    if (frame.size() == 0) throw UserError("view3d: the packing has no particles");
-    if (!(frame.box_edge > 0.0) || !std::isfinite(frame.box_edge))
-        throw UserError(fmt::format("view3d: the box edge {} is not a positive number", frame.box_edge));
-    detail::check_coloring("view3d", frame, o.color_by, o.values, o.colormap);
-    const bool by_species = o.color_by == "species";
-    const auto [lo, hi] = by_species ? std::pair{0.0, 1.0} : detail::value_range(o.values);
-    const double L = frame.box_edge;
-    const std::size_t n = frame.size();
-
+namespace {
+// The imposter spheres of particles 0, stride, 2 stride, ... in their colours.
+vtkSmartPointer<vtkActor> spheres(const Frame& frame, const View3DOptions& o, double lo, double hi, std::size_t stride) {
+    const std::size_t n = (frame.size() + stride - 1) / stride;
     vtkNew<vtkPoints> pts;
     pts->SetNumberOfPoints(static_cast<vtkIdType>(n));
     vtkNew<vtkFloatArray> radius;
@@ -49,20 +43,52 @@ std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOp
     colors->SetName("colors");
     colors->SetNumberOfTuples(static_cast<vtkIdType>(n));
     vtkNew<vtkCellArray> verts;
-    for (std::size_t i = 0; i < n; ++i) {
-        const vtkIdType id = static_cast<vtkIdType>(i);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t i = k * stride;
+        const vtkIdType id = static_cast<vtkIdType>(k);
         pts->SetPoint(id, frame.x[i], frame.y[i], frame.z[i]);
         radius->SetValue(id, static_cast<float>(frame.radius[i]));
         const Rgb c = detail::particle_color(frame, i, o.color_by, o.values, o.colormap, lo, hi);
         colors->SetTuple3(id, std::round(255 * c[0]), std::round(255 * c[1]), std::round(255 * c[2]));
         verts->InsertNextCell(1, &id);
     }
-    const auto actor = detail::sphere_actor(pts, radius, colors, verts);
+    auto actor = detail::sphere_actor(pts, radius, colors, verts);
     actor->GetProperty()->SetAmbient(0.1);
     actor->GetProperty()->SetDiffuse(0.9);
     actor->GetProperty()->SetSpecular(0.2);
     actor->GetProperty()->SetSpecularPower(30.0);
-    renderer->AddActor(actor);
+    return actor;
+}
+
+std::pair<double, double> color_range(const View3DOptions& o) {
+    return o.color_by == "species" ? std::pair{0.0, 1.0} : detail::value_range(o.values);
+}
+}  // namespace
+
+vtkActor* view3d_spheres(vtkRenderer* renderer) {
+    if (!renderer || renderer->GetActors()->GetNumberOfItems() == 0) return nullptr;
+    return vtkActor::SafeDownCast(renderer->GetActors()->GetItemAsObject(0));
+}
+
+vtkSmartPointer<vtkActor> view3d_coarse_spheres(const Frame& frame, const View3DOptions& o, std::size_t max_spheres) {
+    if (max_spheres == 0 || frame.size() <= max_spheres) return nullptr;
+    detail::check_coloring("view3d", frame, o.color_by, o.values, o.colormap);
+    const auto [lo, hi] = color_range(o);
+    return spheres(frame, o, lo, hi, (frame.size() + max_spheres - 1) / max_spheres);
+}
+
+std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOptions& o) {
+    if (!renderer) throw UserError("view3d: no renderer");
+    if (frame.size() == 0) throw UserError("view3d: the packing has no particles");
+    if (!(frame.box_edge > 0.0) || !std::isfinite(frame.box_edge))
+        throw UserError(fmt::format("view3d: the box edge {} is not a positive number", frame.box_edge));
+    detail::check_coloring("view3d", frame, o.color_by, o.values, o.colormap);
+    const bool by_species = o.color_by == "species";
+    const auto [lo, hi] = color_range(o);
+    const double L = frame.box_edge;
+    const std::size_t n = frame.size();
+
+    renderer->AddActor(spheres(frame, o, lo, hi, 1));
 
     vtkNew<vtkOutlineSource> box;
     box->SetBounds(0.0, L, 0.0, L, 0.0, L);

@@ -4,8 +4,11 @@
 #include <string>
 #include <vector>
 
+#include <vtkSmartPointer.h>
+
 #include "packlab/metric.hpp"
 
+class vtkActor;
 class vtkRenderer;
 
 namespace packlab::render {
@@ -23,7 +26,16 @@ struct View3DOptions {
 // Adds the spheres (wrapped centres, radius from the frame), the box outline and an overlay
 // (title, colour bar or species legend); sets background and camera. Returns the number of
 // spheres. UserError for an empty frame or invalid options.
+// The spheres are the renderer's first actor (view3d_spheres).
 std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOptions& options = {});
+
+// The spheres' actor add_view3d added to `renderer` (its first actor), or null.
+vtkActor* view3d_spheres(vtkRenderer* renderer);
+
+// A stand-in for add_view3d's spheres while the camera moves (level of detail): every k-th
+// particle, k = ceil(n / max_spheres), at its own radius and in the colour add_view3d gives it.
+// Not added to any renderer. Null when the frame has at most max_spheres particles.
+vtkSmartPointer<vtkActor> view3d_coarse_spheres(const Frame& frame, const View3DOptions& options, std::size_t max_spheres);
 
 }  // namespace packlab::render
 
