@@ -55,7 +55,7 @@ if(TARGET packlab_render)
   install(TARGETS packlab_render_module LIBRARY DESTINATION ${PACKLAB_RENDER_MODULE_INSTALL_DIR})
 endif()
 
-set(_packlab_sources main.cpp study_command.cpp engine_commands.cpp)
+set(_packlab_sources main.cpp study_command.cpp engine_commands.cpp vtk_output.cpp)
 if(TARGET packlab_render)
   list(APPEND _packlab_sources render_cli.cpp render_module_loader.cpp convert_command.cpp)
 endif()

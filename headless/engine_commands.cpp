@@ -24,6 +24,7 @@
 #include "packlab/run_folder.hpp"
 #include "packlab/scene.hpp"
 #include "packlab/scene_run.hpp"
+#include "vtk_output.hpp"
 
 namespace fs = std::filesystem;
 
@@ -221,8 +222,9 @@ int import_command(const ImportArgs& a, const std::vector<std::string>& plugin_f
     for (const auto& r : outcome.results)
         for (const auto& s : r.scalars)
             std::cout << fmt::format("  {}.{} = {}\n", r.metric, s.name, s.value);
+    const int vtk = write_vtk_output(scene, outcome.packing, a.out_dir);
     std::cout << fmt::format("run folder: {} (packlab render draws its report)\n", a.out_dir);
-    return 0;
+    return vtk;
 }
 
 }  // namespace packlab::headless

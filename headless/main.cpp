@@ -31,6 +31,7 @@
 #include "packlab/simulation.hpp"
 #include "engine_commands.hpp"
 #include "study_command.hpp"
+#include "vtk_output.hpp"
 #ifdef PACKLAB_HAVE_RENDER
 #include "convert_command.hpp"
 #endif
@@ -256,8 +257,11 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
         print_results(outcome.results);
         std::cout << "metrics written to " << (fs::path(a.out_dir) / "results.json").string() << "\n";
     }
-    if (a.no_report) return 0;
-    return finish_run(scene, registry, outcome.packing, std::move(outcome.results), a.out_dir);
+    // The .vtp is data (with --no-report too); a failure to write it leaves the report to be drawn.
+    const int vtk = packlab::headless::write_vtk_output(scene, outcome.packing, a.out_dir);
+    if (a.no_report) return vtk;
+    const int report = finish_run(scene, registry, outcome.packing, std::move(outcome.results), a.out_dir);
+    return vtk != 0 ? vtk : report;
 }
 
 // ---- analyze -----------------------------------------------------------------------------------------

@@ -43,7 +43,7 @@ const RenderModule& load() {
             break;
         }
     }
-    const std::string why_needed = "drawing (packlab render, the run report, study figures) needs it; rebuild "
+    const std::string why_needed = "drawing (packlab render, the run report, study figures) and .vtp files need it; rebuild "
                                    "(target packlab_render_module) or reinstall packlab";
     if (file.empty())
         throw IoError(fmt::format("the rendering module {} is missing (looked for {} and {}); {}", render_module_file,

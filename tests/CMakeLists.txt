@@ -116,6 +116,10 @@ if(TARGET packlab_headless_backend)
     packlab_add_test(test_convert_cli cli)
     target_link_libraries(test_convert_cli PRIVATE VTK::IOXML VTK::CommonDataModel)
     add_dependencies(test_convert_cli packlab voronoi)
+    # [output] formats "vtk": a run's NAME.vtp, read back with VTK's XML reader.
+    packlab_add_test(test_vtk_output cli)
+    target_link_libraries(test_vtk_output PRIVATE VTK::IOXML VTK::CommonDataModel)
+    add_dependencies(test_vtk_output packlab voronoi coordination)
   endif()
 endif()
 

@@ -113,7 +113,8 @@ FolderContents inspect(const fs::path& dir, bool probe_lock) {
         if (!it->is_regular_file(ec)) continue;
         const std::string name = it->path().filename().string();
         const std::string stem = it->path().stem().string(), ext = it->path().extension().string();
-        const bool packing = stems.count(stem) && (ext == ".packing" || ext == ".data" || ext == ".xyz" || ext == ".xyzr");
+        const bool packing = stems.count(stem) && (ext == ".packing" || ext == ".data" || ext == ".xyz" || ext == ".xyzr" ||
+                                                     ext == ".vtp");
         if (fixed_names().count(name) || packing || is_series_file(name, metrics) || is_atomic_temporary(name))
             c.packlab_files.push_back(name);
     }

@@ -93,8 +93,9 @@ std::vector<Schema> make_schemas() {
         Param formats;
         formats.name = "formats"; formats.type = ParamType::string_list;
         formats.default_value = std::vector<std::string>{"native"};
-        formats.choices = {"native", "lammps", "xyz", "xyzr"};
-        formats.doc = "packing formats to write";
+        formats.choices = {"native", "lammps", "xyz", "xyzr", vtk_output_format};
+        formats.doc = "packing formats to write; \"vtk\" adds NAME.vtp (VTK PolyData for ParaView, with the metrics' "
+                      "per-particle series)";
         s.back().add(formats).add(text("name", std::string("packing"), "base name of the packing files"));
     }
     return s;
@@ -184,7 +185,24 @@ void apply_override(toml::table& root, const std::string& assignment, const Regi
     table->insert_or_assign(path.back(), value);
 }
 
+// A .vtp is written only, never read: a run folder must still hold a packing that a resume, the
+// GUI and `packlab analyze` can read.
+void require_packing_beside_vtk(const Scene& scene, const std::string& path) {
+    const auto& f = scene.output_formats;
+    if (std::find(f.begin(), f.end(), vtk_output_format) != f.end() &&
+        std::all_of(f.begin(), f.end(), [](const std::string& x) { return x == vtk_output_format; }))
+        throw UserError(fmt::format("{}: [output] formats = [\"vtk\"]: the .vtp is written beside a packing file, not "
+                                    "instead of one (packlab cannot read a .vtp back); add one of \"native\", "
+                                    "\"lammps\", \"xyz\", \"xyzr\"", path));
+}
+
 }  // namespace
+
+std::string vtk_output_path(const Scene& scene, const std::string& out_dir) {
+    const auto& f = scene.output_formats;
+    if (std::find(f.begin(), f.end(), vtk_output_format) == f.end()) return {};
+    return (std::filesystem::path(out_dir) / (scene.output_name + ".vtp")).string();
+}
 
 std::vector<std::string> parse_assignment(const std::string& assignment, toml::table& into) {
     const auto eq = assignment.find('=');
@@ -309,6 +327,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         const ParamSet output = section("output");
         scene.output_formats = output.string_list("formats");
         scene.output_name = output.string("name");
+        require_packing_beside_vtk(scene, path);
         std::ostringstream norm;
         norm << "# normalised scene: " << path << "\n";
         auto emit = [&](const std::string& header, const ParamSet& set, const std::string& extra = "") {
@@ -459,6 +478,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     const ParamSet output = section("output");
     scene.output_formats = output.string_list("formats");
     scene.output_name = output.string("name");
+    require_packing_beside_vtk(scene, path);
     if (scene.output_name.empty() || scene.output_name.find('/') != std::string::npos)
         throw UserError(fmt::format("{}: [output] name must be a plain file name", path));
 

@@ -113,10 +113,11 @@ Packing finished_protocol_packing(const Scene& scene, const std::string& out_dir
     if (scene_definition(read_text_file(recorded.string())) != scene_definition(scene.normalised))
         throw UserError(fmt::format("--resume {}: the run was made with another scene (the scene or --set values "
                                     "differ from {})", out_dir, recorded.string()));
-    if (scene.output_formats.empty())
+    const auto format = std::find_if(scene.output_formats.begin(), scene.output_formats.end(),
+                                     [](const std::string& f) { return f != vtk_output_format; });
+    if (format == scene.output_formats.end())
         throw UserError(fmt::format("--resume {}: the scene writes no packing file to compute the metrics on", out_dir));
-    const fs::path packing = fs::path(out_dir) /
-                             (scene.output_name + packing_extension(packing_format_from_name(scene.output_formats[0])));
+    const fs::path packing = fs::path(out_dir) / (scene.output_name + packing_extension(packing_format_from_name(*format)));
     return read_packing(packing.string());
 }
 

@@ -126,6 +126,7 @@ Packing to_packing(const Engine& engine, const Scene& scene) {
 std::vector<std::string> write_output_packings(const Scene& scene, const std::string& out_dir, const Packing& packing) {
     std::vector<std::string> written;
     for (const auto& f : scene.output_formats) {
+        if (f == vtk_output_format) continue;  // the front end's, after the metrics (scene.hpp)
         const PackingFormat format = packing_format_from_name(f);
         const std::string file =
             (std::filesystem::path(out_dir) / (scene.output_name + packing_extension(format))).string();

@@ -308,8 +308,8 @@ TEST_F(CliErrors, NegativeRadius) {
 }
 
 TEST_F(CliErrors, OutputFormatNotAChoice) {
-    write_scene(appended("\n[output]\nformats = [\"native\", \"vtk\"]\n"));  // line 23
-    expect_rejected({}, {at_line(23), "'formats'", "vtk", "native", "lammps"});
+    write_scene(appended("\n[output]\nformats = [\"native\", \"vtu\"]\n"));  // line 23
+    expect_rejected({}, {at_line(23), "'formats'", "vtu", "native", "lammps", "vtk"});
 }
 
 TEST_F(CliErrors, VolumeFractionAboveDensestPacking) {

@@ -78,6 +78,14 @@ std::size_t lines(const std::string& text) {
     return n;
 }
 
+// The lines of `text` that packlab's own messages start ("packlab: ...").
+std::size_t packlab_lines(const std::string& text) {
+    std::size_t n = 0;
+    std::istringstream rows(text);
+    for (std::string row; std::getline(rows, row);) n += row.rfind("packlab:", 0) == 0;
+    return n;
+}
+
 }  // namespace
 
 TEST(RenderModule, PacklabItselfLinksNoRenderingLibrary) {
@@ -85,7 +93,13 @@ TEST(RenderModule, PacklabItselfLinksNoRenderingLibrary) {
     const std::string closure = command_output("ldd " + shell_quote(build_packlab.string()));
     ASSERT_NE(closure.find("libpacklab_core"), std::string::npos) << closure;
     std::istringstream rows(closure);
-    for (std::string row; std::getline(rows, row);) EXPECT_FALSE(is_rendering_library(row)) << row;
+    // The library's name only (what comes before "=>"): a build folder's path may say "vtk" too.
+    for (std::string row; std::getline(rows, row);) {
+        std::istringstream fields(row);
+        std::string name;
+        fields >> name;
+        EXPECT_FALSE(is_rendering_library(name)) << row;
+    }
 }
 
 TEST(RenderModule, TheModuleLinksTheShimFirstThenOsmesaThenVtk) {
@@ -144,4 +158,25 @@ TEST(RenderModule, ABrokenModuleIsNamedAndTheRunsDataStayComplete) {
     EXPECT_NE(err.find("the rendering module " + module.string() + " cannot be loaded"), std::string::npos) << err;
     EXPECT_TRUE(fs::exists(dir / "out" / "packing.packing"));
     EXPECT_FALSE(fs::exists(dir / "out" / "index.html"));
+}
+
+TEST(RenderModule, AMissingModuleFailsOnlyTheVtkOutputInOneLine) {
+    // [output] formats "vtk" is written through the module: without it the packing files and the
+    // metrics are complete, and the .vtp is the one output missing, said in one line, exit 4.
+    const fs::path dir = fresh_dir("render_module", "vtk");
+    const fs::path exe = lone_packlab(dir);
+    const fs::path out = dir / "out";
+    EXPECT_EQ(run(exe, "run " + quick_relax(out) + " --set 'output.formats=[\"native\", \"vtk\", \"xyz\"]' --no-report", dir),
+              4);
+    const std::string err = slurp(dir / "stderr.txt");
+    EXPECT_EQ(packlab_lines(err), 1u) << err;  // the rest of stderr is the progress lines
+    EXPECT_NE(err.find("[output] formats \"vtk\": " + (out / "packing.vtp").string() + " was not written"),
+              std::string::npos)
+        << err;
+    EXPECT_NE(err.find("the rendering module libpacklab_render_module.so is missing"), std::string::npos) << err;
+    EXPECT_TRUE(fs::exists(out / "packing.packing"));
+    EXPECT_TRUE(fs::exists(out / "packing.xyz"));
+    EXPECT_FALSE(fs::exists(out / "packing.vtp"));
+    for (const auto& f : fs::directory_iterator(out))
+        EXPECT_EQ(f.path().filename().string().find(".tmp."), std::string::npos) << f.path();
 }

@@ -46,7 +46,7 @@ struct Scene {
     std::int64_t check_every = 100;
     std::int64_t log_every = 1000;
 
-    std::vector<std::string> output_formats;
+    std::vector<std::string> output_formats;  // packing formats, and vtk_output_format
     std::string output_name;
 
     // A [protocol] scene: the protocol's name and its validated table; the plain job's fields
@@ -65,6 +65,13 @@ struct Scene {
     EngineConfig engine;            // reduced units; box edge filled in when known
     std::string normalised;         // the validated scene with defaults, as TOML
 };
+
+// The [output] formats value that is not a packing format: VTK XML PolyData, NAME.vtp, for
+// ParaView. Core writes no VTK: the front end writes it through VTK after the run's metrics (it
+// carries their per-particle series), as it draws the report; write_output_packings skips it.
+inline constexpr const char* vtk_output_format = "vtk";
+// OUT_DIR/NAME.vtp when the scene's [output] formats ask for "vtk", else "".
+std::string vtk_output_path(const Scene& scene, const std::string& out_dir);
 
 // Parse and validate. `overrides` are "dotted.key=value" strings (value in TOML syntax) applied
 // before validation, e.g. "relax.steps=500". Throws UserError naming the file and line.

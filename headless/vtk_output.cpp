@@ -1,0 +1,52 @@
+// A run's NAME.vtp (vtk_output.hpp), through the rendering module.
+#include "vtk_output.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "packlab/error.hpp"
+#ifdef PACKLAB_HAVE_RENDER
+#include "render_module.hpp"
+#endif
+
+namespace fs = std::filesystem;
+
+namespace packlab::headless {
+
+int write_vtk_output(const Scene& scene, const Packing& packing, const std::string& out_dir) {
+    const std::string vtp = vtk_output_path(scene, out_dir);
+    if (vtp.empty()) return 0;
+    const fs::path results = fs::path(out_dir) / "results.json";
+    std::error_code ec;
+    const std::string results_json = !scene.metrics.empty() && fs::is_regular_file(results, ec) ? results.string() : "";
+    int code = 0;
+    std::string why;
+    try {
+#ifdef PACKLAB_HAVE_RENDER
+        render_module().write_vtp(packing, results_json, vtp);
+        std::cout << "wrote " << vtp << "\n";
+        return 0;
+#else
+        (void)packing;
+        throw IoError("this packlab was built without VTK (no rendering module)");
+#endif
+    } catch (const UserError& e) {
+        code = exit_user_error;
+        why = e.what();
+    } catch (const NumericalError& e) {
+        code = exit_numerical_error;
+        why = e.what();
+    } catch (const IoError& e) {
+        code = exit_io_error;
+        why = e.what();
+    }
+    std::cout.flush();
+    std::cerr << fmt::format("packlab: error: [output] formats \"vtk\": {} was not written: {}; the run's other outputs "
+                             "in {} are complete (exit {})\n",
+                             vtp, why, out_dir, code);
+    return code;
+}
+
+}  // namespace packlab::headless
