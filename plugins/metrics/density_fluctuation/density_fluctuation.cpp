@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <vector>
 
 #include "packlab/box.hpp"
 #include "packlab/error.hpp"
@@ -69,8 +71,23 @@ Result DensityFluctuation::compute(const Frame& frame) const {
                 "poisson_sigma_over_E = sqrt((n_c^3 - 1)/N), the root-mean-square value for N uniform random centres";
     double i_df = 0.0, i_df_poisson = 0.0, blind_sum = 0.0;
     int first_blind = 0;
+    // The grids are independent, each a pass over every centre: counted in parallel, one grid per
+    // iteration, then summed in n_c order below, so I_df has the same bits on any thread count.
+    const int n_grids = m_n_c_max - 1;
+    std::vector<GridCounts> grids(static_cast<std::size_t>(n_grids));
+    std::vector<std::exception_ptr> failures(static_cast<std::size_t>(n_grids));  // no throw leaves a parallel loop
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int k = 0; k < n_grids; ++k) {
+        try {
+            grids[static_cast<std::size_t>(k)] = count_grid(x, y, z, frame.box_edge, k + 2);
+        } catch (...) {
+            failures[static_cast<std::size_t>(k)] = std::current_exception();
+        }
+    }
+    for (const auto& f : failures)  // the smallest grid's error, whatever the threads' order
+        if (f) std::rethrow_exception(f);
     for (int n_c = 2; n_c <= m_n_c_max; ++n_c) {
-        const GridCounts g = count_grid(x, y, z, frame.box_edge, n_c);
+        const GridCounts& g = grids[static_cast<std::size_t>(n_c - 2)];
         const double poisson = poisson_sigma_over_e(n_c, n);
         const double spacing = frame.box_edge / n_c;
         curve.rows.push_back({static_cast<double>(n_c), units.to_d_s(spacing), g.sigma_over_e, poisson});
