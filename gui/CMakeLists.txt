@@ -72,6 +72,9 @@ if(PACKLAB_BUILD_TESTS)
           slice_picks_a_particle_like_3d slice_exports_at_a_chosen_size view3d_draws_fewer_spheres_while_dragging
           opens_every_packing_format live_run_keeps_the_users_view closing_during_a_run_stops_it corrupt_file_keeps_the_packing compares_two_packings
           compares_vem_histories_of_run_folders compares_a_metric_by_name_before_it_has_results exports_the_view_as_png colours_by_coordination
+          compare_shows_packings_at_once_named_by_folder compare_chart_has_one_style_a_legend_outside_and_error_bars
+          history_chart_marks_stage_kinds_and_draws_one_stage_quietly run_progress_counts_every_stage_and_the_log_shows_cycle_lines
+          view3d_colour_bar_on_a_background_and_a_one_species_legend
           colour_bar_fits_integer_and_single_values plugin_on_the_path_shows_up broken_plugins_keep_the_window screenshot_for_the_readme)
     add_test(NAME gui.${_case}
       COMMAND ${PACKLAB_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_gui> ${_case})

@@ -10,16 +10,56 @@
 #include <QVBoxLayout>
 #include <fmt/format.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkRenderer.h>
 
+#include <QShowEvent>
+#include <filesystem>
+#include <map>
 #include <set>
 
 #include "chart_widget.hpp"
 #include "packlab/analysis.hpp"
 #include "packlab/error.hpp"
 #include "packlab/render/chart.hpp"
+#include "packlab/render/style.hpp"
 #include "vtk_canvas.hpp"
 
 namespace packlab::gui {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> compare_names(const std::vector<std::shared_ptr<PackingDocument>>& docs) {
+    // Each document's path, innermost part last: the folder for a run folder, else the file.
+    std::vector<std::vector<std::string>> parts(docs.size());
+    std::vector<std::string> suffix(docs.size());
+    for (std::size_t i = 0; i < docs.size(); ++i) {
+        const fs::path p = fs::absolute(fs::path(docs[i]->source)).lexically_normal();
+        for (const auto& part : p)
+            if (!part.empty() && part != "/") parts[i].push_back(part.string());
+        std::error_code ec;
+        const auto open = docs[i]->label.find(" (");
+        if (fs::is_directory(p, ec) && open != std::string::npos) suffix[i] = docs[i]->label.substr(open);
+        if (parts[i].empty()) parts[i].push_back(docs[i]->label);
+    }
+    std::vector<std::size_t> depth(docs.size(), 1);
+    std::vector<std::string> names(docs.size());
+    for (bool changed = true; changed;) {
+        changed = false;
+        std::map<std::string, std::vector<std::size_t>> by_name;
+        for (std::size_t i = 0; i < docs.size(); ++i) {
+            std::string n;
+            const std::size_t d = std::min(depth[i], parts[i].size());
+            for (std::size_t k = parts[i].size() - d; k < parts[i].size(); ++k) n += (n.empty() ? "" : "/") + parts[i][k];
+            names[i] = n + suffix[i];
+            by_name[names[i]].push_back(i);
+        }
+        for (const auto& [name, same] : by_name)
+            if (same.size() > 1)
+                for (std::size_t i : same)
+                    if (depth[i] < parts[i].size()) ++depth[i], changed = true;
+    }
+    return names;
+}
 
 CompareView::CompareView(const Registry& registry, QWidget* parent) : QWidget(parent), m_registry(registry) {
     auto* outer = new QHBoxLayout(this);
@@ -51,34 +91,93 @@ CompareView::CompareView(const Registry& registry, QWidget* parent) : QWidget(pa
     views->addWidget(m_chart);
     outer->addWidget(views, 1);
     connect(go, &QPushButton::clicked, this, [this] { compare(m_series->currentText()); });
+    connect(m_list, &QListWidget::itemChanged, this, [this] {
+        m_panels_stale = true;
+        refresh_panels();
+    });
+}
+
+std::string CompareView::name_of(const PackingDocument* doc) const {
+    for (std::size_t i = 0; i < m_docs.size() && i < m_names.size(); ++i)
+        if (m_docs[i].get() == doc) return m_names[i];
+    return doc->label;
+}
+
+void CompareView::showEvent(QShowEvent* event) {
+    QWidget::showEvent(event);
+    refresh_panels();
+}
+
+void CompareView::refresh_panels() {
+    if (!m_panels_stale || !isVisible()) return;
+    m_panels_stale = false;
+    std::vector<render::PanelItem> items;
+    for (const auto& d : checked()) {
+        render::PanelItem item;
+        item.frame = d->frame;
+        item.options = m_slice;
+        item.options.color_by = "species";  // per-packing values have per-packing ranges
+        item.options.values.clear();
+        item.title = name_of(d.get());
+        items.push_back(std::move(item));
+    }
+    try {
+        if (items.empty()) {
+            const render::Rgb bg = render::background_color();
+            m_panels->fresh_renderer()->SetBackground(bg[0], bg[1], bg[2]);
+        } else {
+            m_panels->remove_renderers();
+            render::add_panel(m_panels->render_window(), items);
+        }
+    } catch (const std::exception& e) {
+        m_message->setText(QString::fromStdString(e.what()));
+    }
+    m_panels->redraw();
 }
 
 void CompareView::set_documents(const std::vector<std::shared_ptr<PackingDocument>>& docs) {
     std::set<const PackingDocument*> was_checked;
     for (const auto& d : checked()) was_checked.insert(d.get());
+    std::set<const PackingDocument*> was_listed;
+    for (const auto& d : m_docs) was_listed.insert(d.get());
     m_docs = docs;
+    m_names = compare_names(m_docs);
+    m_list->blockSignals(true);
     m_list->clear();
     std::set<std::string> series;
-    for (const auto& d : m_docs) {
-        auto* item = new QListWidgetItem(QString::fromStdString(d->label), m_list);
-        item->setToolTip(QString::fromStdString(d->source));
+    for (std::size_t i = 0; i < m_docs.size(); ++i) {
+        const auto& d = m_docs[i];
+        auto* item = new QListWidgetItem(QString::fromStdString(m_names[i]), m_list);
+        item->setToolTip(QString::fromStdString(fs::absolute(fs::path(d->source)).lexically_normal().string()));
         item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
-        item->setCheckState(was_checked.count(d.get()) ? Qt::Checked : Qt::Unchecked);
+        const bool is_new = !was_listed.count(d.get());
+        item->setCheckState(is_new || was_checked.count(d.get()) ? Qt::Checked : Qt::Unchecked);
         for (const auto& r : d->results)
             for (const auto& s : r.series) series.insert(r.metric + "/" + s.name);
         if (d->history) series.insert("vem/history");  // run folders: CN and overlap per stage
     }
+    m_list->blockSignals(false);
     for (const auto& s : series)
         if (m_series->findText(QString::fromStdString(s)) < 0) m_series->addItem(QString::fromStdString(s));
+    m_panels_stale = true;
+    refresh_panels();
 }
 
 void CompareView::set_checked(const std::vector<int>& indices) {
+    m_list->blockSignals(true);
     for (int i = 0; i < m_list->count(); ++i) m_list->item(i)->setCheckState(Qt::Unchecked);
     for (int i : indices)
         if (i >= 0 && i < m_list->count()) m_list->item(i)->setCheckState(Qt::Checked);
+    m_list->blockSignals(false);
+    m_panels_stale = true;
+    refresh_panels();
 }
 
-void CompareView::set_slice_options(const render::SliceOptions& options) { m_slice = options; }
+void CompareView::set_slice_options(const render::SliceOptions& options) {
+    m_slice = options;
+    m_panels_stale = true;
+    refresh_panels();
+}
 
 std::vector<std::shared_ptr<PackingDocument>> CompareView::checked() const {
     std::vector<std::shared_ptr<PackingDocument>> out;
@@ -102,20 +201,9 @@ bool CompareView::compare(const QString& metric_series) {
     std::string series = parts.size() == 2 ? parts[1].toStdString() : "";
     QApplication::setOverrideCursor(Qt::WaitCursor);
     try {
-        // Slices with one slab for all, one panel each.
-        std::vector<render::PanelItem> items;
-        for (const auto& d : docs) {
-            render::PanelItem item;
-            item.frame = d->frame;
-            item.options = m_slice;
-            item.options.color_by = "species";  // per-packing values have per-packing ranges
-            item.options.values.clear();
-            item.title = d->label;
-            items.push_back(std::move(item));
-        }
-        m_panels->remove_renderers();
-        render::add_panel(m_panels->render_window(), items);
-        m_panels->redraw();
+        // Slices with one slab for all, one panel each (as shown since the packings were ticked).
+        m_panels_stale = true;
+        refresh_panels();
 
         std::vector<render::Curve> curves;
         render::ChartOptions options;
@@ -123,10 +211,11 @@ bool CompareView::compare(const QString& metric_series) {
         for (const auto& d : docs) {
             if (metric == "vem") {
                 // The VEM history of run folders (read from history.csv), not a metric.
-                if (!d->history) throw UserError(fmt::format("{} has no VEM history (open a VEM run folder)", d->label));
+                if (!d->history)
+                    throw UserError(fmt::format("{} has no VEM history (open a VEM run folder)", name_of(d.get())));
                 if (series.empty()) series = render::headline_series(*d->history);
                 if (curves.empty()) options = render::chart_options_for_series(*d->history, series);
-                for (auto& c : render::curves_for_series(*d->history, series, d->label, color)) curves.push_back(std::move(c));
+                for (auto& c : render::curves_for_series(*d->history, series, name_of(d.get()), color)) curves.push_back(std::move(c));
                 ++color;
                 continue;
             }
@@ -136,7 +225,7 @@ bool CompareView::compare(const QString& metric_series) {
             const Result& r = *d->result(metric);
             if (series.empty()) series = render::headline_series(r);
             if (curves.empty()) options = render::chart_options_for_series(r, series);
-            for (auto& c : render::curves_for_series(r, series, d->label, color)) curves.push_back(std::move(c));
+            for (auto& c : render::curves_for_series(r, series, name_of(d.get()), color)) curves.push_back(std::move(c));
             ++color;
         }
         options.title = fmt::format("{}/{} of {} packings", metric, series, docs.size());

@@ -1,5 +1,6 @@
 // Two or more packings side by side (Fig. 1 to 4 of the paper): their slices in one row of panels
-// with the same slab, and one metric series of each overlaid in one chart, a colour per packing.
+// with the same slab, drawn as soon as packings are open and ticked, and one metric series of each
+// overlaid in one chart, a colour per packing. Packings are named by their folders (compare_names).
 #pragma once
 #include <QWidget>
 #include <memory>
@@ -22,7 +23,8 @@ class CompareView : public QWidget {
     Q_OBJECT
 public:
     CompareView(const Registry& registry, QWidget* parent = nullptr);
-    // The documents that can be compared (every open one); keeps the checks of those still there.
+    // The documents that can be compared (every open one); keeps the checks of those still there
+    // and ticks the new ones, whose slices the panels then show.
     void set_documents(const std::vector<std::shared_ptr<PackingDocument>>& docs);
     void set_checked(const std::vector<int>& indices);
     // Slab geometry and colouring for the panels (taken from the slice view).
@@ -34,12 +36,22 @@ public:
     VtkCanvas* panels() const { return m_panels; }
     ChartWidget* chart() const { return m_chart; }
     QComboBox* series_box() const { return m_series; }
+    QListWidget* list() const { return m_list; }
+
+protected:
+    void showEvent(QShowEvent* event) override;
 
 private:
     std::vector<std::shared_ptr<PackingDocument>> checked() const;
+    // The slices of the ticked packings, one panel each (white while none is ticked); drawn when
+    // the tab shows, as a hidden canvas need not be kept up to date.
+    void refresh_panels();
+    std::string name_of(const PackingDocument* doc) const;
 
     const Registry& m_registry;
     std::vector<std::shared_ptr<PackingDocument>> m_docs;
+    std::vector<std::string> m_names;  // compare_names(m_docs)
+    bool m_panels_stale = true;
     render::SliceOptions m_slice;
     QListWidget* m_list;
     QComboBox* m_series;
@@ -47,5 +59,10 @@ private:
     VtkCanvas* m_panels;
     ChartWidget* m_chart;
 };
+
+// The names packings go by in Compare (list, panel titles, legend): a run folder's name (for a
+// running scene's snapshots too, with the label's "(cycle 3)"), else the file's name; where names
+// coincide, the parent folders are put in front until they differ ("a/quick", "b/quick").
+std::vector<std::string> compare_names(const std::vector<std::shared_ptr<PackingDocument>>& docs);
 
 }  // namespace packlab::gui

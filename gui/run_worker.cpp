@@ -34,6 +34,7 @@ void RunWorker::run() {
         const Scene scene = load_scene(m_request.scene_path, m_request.overrides, &m_registry);
         SceneRunHooks hooks;
         hooks.log = &log;
+        hooks.progress_log = &log;  // the per-cycle CN and ETA lines, in the log pane with the rest
         hooks.stop_requested = m_stop;
         hooks.progress = [&](const std::string& stage, std::int64_t step, std::int64_t of, const Diagnostics&, double) {
             emit progress(of > 0 ? static_cast<double>(step) / static_cast<double>(of) : 0.0,

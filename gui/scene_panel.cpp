@@ -13,6 +13,7 @@
 #include <QScrollBar>
 #include <QSplitter>
 #include <QVBoxLayout>
+#include <algorithm>
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
@@ -307,7 +308,7 @@ bool ScenePanel::launch(const RunRequest& request) {
     m_run_dir = out;
     m_stop = false;
     m_log->clear();
-    m_progress->setValue(0);
+    show_progress(0.0);
     m_history->clear(tr("waiting for the first stage..."));
     m_last_stage.clear();
     m_status->setText((resuming ? tr("Resuming %1 ...") : tr("Running into %1 ...")).arg(QString::fromStdString(out)));
@@ -321,7 +322,7 @@ bool ScenePanel::launch(const RunRequest& request) {
         m_log->insertPlainText(text);
     });
     connect(worker, &RunWorker::progress, this, [this](double fraction, const QString& what) {
-        m_progress->setValue(static_cast<int>(1000 * fraction));
+        show_progress(fraction);
         m_status->setText(tr("Running: %1").arg(what));
     });
     connect(worker, &RunWorker::snapshot, this, [this](const std::shared_ptr<const StageSnapshot>& shot) {
@@ -360,7 +361,7 @@ bool ScenePanel::launch(const RunRequest& request) {
             emit run_stopped(true, msg);
             return;
         }
-        m_progress->setValue(1000);
+        show_progress(1.0);
         try {
             auto doc = document_from_packing(outcome->packing, m_scene_name, m_run_dir);
             doc->results = outcome->results;
@@ -381,6 +382,15 @@ bool ScenePanel::launch(const RunRequest& request) {
     set_running(true);
     m_thread->start();
     return true;
+}
+
+void ScenePanel::show_progress(double fraction) {
+    if (fraction < 0.0) {
+        m_progress->setRange(0, 0);  // busy: the protocol cannot say how much is left
+        return;
+    }
+    m_progress->setRange(0, 1000);
+    m_progress->setValue(static_cast<int>(1000 * std::min(fraction, 1.0)));
 }
 
 void ScenePanel::cancel_run() {

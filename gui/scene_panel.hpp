@@ -79,6 +79,8 @@ signals:
 private:
     void on_edited(const std::string& section, const std::string& key, const std::string& literal);
     void refresh_history();
+    // The bar at `fraction` of 1000; negative (the protocol cannot tell): a busy bar.
+    void show_progress(double fraction);
     void set_running(bool on);
     bool launch(const RunRequest& request);
     void offer_resume(const std::string& dir);  // "" withdraws the offer

@@ -232,6 +232,7 @@ int run_command(const RunArgs& args, const std::vector<std::string>& plugin_file
     hooks.log = &std::cout;
     hooks.terminal = isatty(STDERR_FILENO) != 0;
     hooks.progress = make_progress();
+    hooks.progress_log = &std::cerr;  // the protocol's per-stage lines, beside the plain job's progress
     packlab::SceneRunOutcome outcome;
     if (scene.protocol_name.empty() && !resuming) {
         // The plain job is short and cannot be resumed: Ctrl-C ends it the default way.

@@ -91,6 +91,7 @@ bool run_protocol(const Scene& scene, const Registry& registry, const std::strin
     ctx.stop_requested = hooks.stop_requested;
     ctx.on_stage = hooks.on_stage;
     ctx.on_snapshot = hooks.on_snapshot;
+    ctx.progress_log = hooks.progress_log;
     at_protocol_boundary(scene, registry, [&] {
         if (import)
             protocol->import_from(import->engine, import->from, ctx);

@@ -11,7 +11,9 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QImage>
+#include <QFontInfo>
 #include <QLabel>
+#include <QListWidget>
 #include <QMessageBox>
 #include <QMouseEvent>
 #include <QPlainTextEdit>
@@ -27,10 +29,18 @@
 #include <QTest>
 #include <QTimer>
 #include <QToolButton>
+#include <vtkAxis.h>
 #include <vtkCamera.h>
 #include <vtkCommand.h>
 #include <vtkInteractorObserver.h>
 #include <vtkRenderWindowInteractor.h>
+#include <vtkChartXY.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
+#include <vtkPlotLine.h>
+#include <vtkStringArray.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
 #include <vtkActor2DCollection.h>
 #include <vtkDoubleArray.h>
 #include <vtkLookupTable.h>
@@ -51,7 +61,10 @@
 #include "compare_view.hpp"
 #include "main_window.hpp"
 #include "metrics_panel.hpp"
+#include "packlab/analysis.hpp"
 #include "packlab/box.hpp"
+#include "packlab/result_io.hpp"
+#include "packlab/render/chart.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/placement.hpp"
 #include "packlab/random.hpp"
@@ -173,6 +186,28 @@ void answer_question(const QString& name, QMessageBox::StandardButton button) {
     });
     timer->start(50);
 }
+
+// Collects what VTK prints (warnings included) while it is the output window.
+class CapturedVtkOutput : public vtkOutputWindow {
+public:
+    static CapturedVtkOutput* New();
+    vtkTypeMacro(CapturedVtkOutput, vtkOutputWindow)
+    void DisplayText(const char* text) override { captured += text ? text : ""; }
+    std::string captured;
+};
+vtkStandardNewMacro(CapturedVtkOutput)
+
+// The labels of the x axis's custom ticks.
+QStringList x_tick_labels(vtkChartXY* chart) {
+    QStringList out;
+    vtkStringArray* labels = chart->GetAxis(vtkAxis::BOTTOM)->GetTickLabels();
+    for (vtkIdType i = 0; labels && i < labels->GetNumberOfValues(); ++i)
+        out << QString::fromStdString(labels->GetValue(i));
+    return out;
+}
+
+// A widget's rectangle in its window's coordinates.
+QRect rect_in_window(const QWidget* w) { return QRect(w->mapTo(w->window(), QPoint(0, 0)), w->size()); }
 
 }  // namespace
 
@@ -961,7 +996,13 @@ private slots:
         QVERIFY(w->compare()->compare("coordination"));
         QTest::qWait(50);
         const QImage chart = w->compare()->chart()->canvas()->snapshot();
-        QVERIFY2(fraction_like(chart, render::palette_color(1)) > 0.0003, "second packing's curve missing");
+        // Neither packing has a contact: each curve is the one point (z 0, fraction 1), the second
+        // drawn over the first, a marker of some 50 pixels (the legend is under the plot, so its
+        // colour samples are not counted here).
+        const double second = fraction_like(chart, render::palette_color(1)) * chart.width() * chart.height();
+        QVERIFY2(second >= 12, qPrintable(QString("second packing's curve missing (%1 px)").arg(second)));
+        const QString legend = w->compare()->chart()->legend()->text();
+        QVERIFY2(legend.contains("a.packing") && legend.contains("b.data"), qPrintable(legend));
     }
 
     // Run folders compare by their VEM histories too: CN and overlap per stage of each, overlaid.
@@ -986,6 +1027,247 @@ private slots:
         const QImage chart = w->compare()->chart()->canvas()->snapshot();
         QVERIFY2(fraction_like(chart, render::palette_color(0)) > 0.0003, "first run's history missing");
         QVERIFY2(fraction_like(chart, render::palette_color(1)) > 0.0003, "second run's history missing");
+    }
+
+    // Compare shows the open packings' slices as soon as they are open, before Compare is pressed
+    // (the panels were black until then), and names packings by folder where their labels are
+    // alike (two run folders both called "quick"), the full path in the tooltip.
+    void compare_shows_packings_at_once_named_by_folder() {
+        const Packing p = two_species_packing(200, 100, 41);
+        for (const char* sub : {"cmp1/a/quick", "cmp1/b/quick"}) {
+            QDir(m_dir.path()).mkpath(sub);
+            write_packing(m_dir.filePath(QString(sub) + "/packing.packing").toStdString(), p);
+        }
+        auto w = window_with(m_dir.filePath("cmp1/a/quick").toStdString());
+        QVERIFY(w->open_path(m_dir.filePath("cmp1/b/quick")));
+        QCOMPARE(QString::fromStdString(w->documents()[0]->label), QString("quick"));
+        QCOMPARE(QString::fromStdString(w->documents()[1]->label), QString("quick"));
+        w->show_tab("Compare");
+        QTest::qWait(100);
+        QListWidget* list = w->compare()->list();
+        QCOMPARE(list->count(), 2);
+        QCOMPARE(list->item(0)->text(), QString("a/quick"));
+        QCOMPARE(list->item(1)->text(), QString("b/quick"));
+        QVERIFY2(list->item(0)->toolTip().endsWith("cmp1/a/quick") && QDir::isAbsolutePath(list->item(0)->toolTip()),
+                 qPrintable(list->item(0)->toolTip()));
+        QCOMPARE(list->item(1)->checkState(), Qt::Checked);
+        // What the panels show now, Compare not pressed: both halves hold particles.
+        const QImage panels = w->compare()->panels()->grabFramebuffer();
+        const QImage left = panels.copy(0, 0, panels.width() / 2, panels.height());
+        const QImage right = panels.copy(panels.width() / 2, 0, panels.width() / 2, panels.height());
+        QVERIFY2(fraction_like(left, render::palette_color(0)) > 0.01, "left panel empty before Compare");
+        QVERIFY2(fraction_like(right, render::palette_color(0)) > 0.01, "right panel empty before Compare");
+        // Unticking one redraws the row with the other alone.
+        list->item(1)->setCheckState(Qt::Unchecked);
+        QTest::qWait(50);
+        const QImage one = w->compare()->panels()->grabFramebuffer();
+        QVERIFY(fraction_like(one.copy(one.width() / 4, 0, one.width() / 2, one.height()), render::palette_color(0)) > 0.01);
+    }
+
+    // At 1024x768 the Compare chart of a result read from results.json and one computed in the
+    // GUI has one style, with text as large as the window's (not ~7 px), the same as the Metrics
+    // tab's chart; the legend is under the plot, inside the window, naming both packings; and
+    // the points carry the error bars the series' hints give (pore_size's P_error).
+    void compare_chart_has_one_style_a_legend_outside_and_error_bars() {
+        const Packing p = two_species_packing(300, 0, 43);
+        for (const char* sub : {"cmp2/a/quick", "cmp2/b/quick"}) {
+            QDir(m_dir.path()).mkpath(sub);
+            write_packing(m_dir.filePath(QString(sub) + "/packing.packing").toStdString(), p);
+        }
+        auto w = window_with();
+        w->resize(1024, 768);
+        QTest::qWait(50);
+        {
+            const auto doc = gui::open_document(m_dir.filePath("cmp2/a/quick").toStdString());
+            const Registry& reg = w->registry();
+            write_results(m_dir.filePath("cmp2/a/quick").toStdString(),
+                          {compute_metric(reg, "pore_size", default_metric_requests(reg, {"pore_size"}).front().params,
+                                          doc->frame)});
+        }
+        QVERIFY(w->open_path(m_dir.filePath("cmp2/a/quick")));
+        QVERIFY(w->current_document()->result("pore_size"));  // from disk
+        QVERIFY(w->open_path(m_dir.filePath("cmp2/b/quick")));
+        QVERIFY(!w->current_document()->result("pore_size"));  // Compare computes it
+        w->show_tab("Compare");
+        QTest::qWait(50);
+        w->compare()->set_checked({0, 1});
+        QVERIFY(w->compare()->compare("pore_size"));
+        QTest::qWait(100);
+        gui::ChartWidget* cw = w->compare()->chart();
+        vtkChartXY* chart = cw->chart();
+        QVERIFY(chart);
+        const int window_px = QFontInfo(w->font()).pixelSize();
+        const int labels = chart->GetAxis(vtkAxis::BOTTOM)->GetLabelProperties()->GetFontSize();
+        QVERIFY2(labels >= window_px, qPrintable(QString("axis numbers %1 px, the window's text %2 px").arg(labels).arg(window_px)));
+        int bars = 0;
+        std::vector<float> markers;
+        for (vtkIdType i = 0; i < chart->GetNumberOfPlots(); ++i) {
+            auto* line = vtkPlotLine::SafeDownCast(chart->GetPlot(i));
+            if (line && !line->GetPolyLine()) ++bars;
+            else if (auto* pts = vtkPlotPoints::SafeDownCast(chart->GetPlot(i)))
+                if (pts->GetMarkerStyle() != vtkPlotPoints::NONE) markers.push_back(pts->GetMarkerSize());
+        }
+        QCOMPARE(bars, 2);  // one set of error bars per packing
+        QCOMPARE(markers.size(), std::size_t(2));
+        QCOMPARE(markers[0], markers[1]);
+        // The legend: not VTK's box over the data, but a list under the plot, inside the window.
+        QVERIFY(!chart->GetShowLegend());
+        QLabel* legend = cw->legend();
+        QVERIFY(legend->isVisible());
+        QVERIFY2(legend->text().contains("a/quick") && legend->text().contains("b/quick"), qPrintable(legend->text()));
+        const QRect in_window = rect_in_window(legend), canvas = rect_in_window(cw->canvas());
+        QVERIFY2(QRect(QPoint(0, 0), w->size()).contains(in_window), "the legend is cut at the window's edge");
+        QVERIFY2(in_window.top() >= canvas.bottom(), "the legend overlaps the plot");
+        // The Metrics tab's chart of the result read from disk has the same style.
+        QVERIFY(w->open_path(m_dir.filePath("cmp2/a/quick")));
+        w->show_tab("Metrics");
+        QVERIFY(w->metrics()->choose_series("pore_size/exclusion_probability"));
+        QTest::qWait(50);
+        vtkChartXY* metrics_chart = w->metrics()->chart()->chart();
+        QVERIFY(metrics_chart);
+        QCOMPARE(metrics_chart->GetAxis(vtkAxis::BOTTOM)->GetLabelProperties()->GetFontSize(), labels);
+        QCOMPARE(metrics_chart->GetTitleProperties()->GetFontSize(), chart->GetTitleProperties()->GetFontSize());
+    }
+
+    // The VEM history's x axis counts stages of three kinds, and says which: ticks named where
+    // the blow-up, the cycles and the refinement begin. A history of one stage (the first of
+    // every run) draws without VTK's "Attempted to paint a line with <2 points" warning.
+    void history_chart_marks_stage_kinds_and_draws_one_stage_quietly() {
+        QDir(m_dir.path()).mkpath("hist");
+        const std::string one = m_dir.filePath("hist/one.csv").toStdString(), all = m_dir.filePath("hist/all.csv").toStdString();
+        const char* header = "stage,index,void_radius_rS,cn,max_overlap\n";
+        std::ofstream(one) << header << "blowup,1,0.1,0.5,0.01\n";
+        std::ofstream(all) << header << "blowup,1,0.1,0.5,0.01\nblowup,2,0.1,0.9,0.01\ncycle,1,0.2,2.5,0.02\n"
+                           << "cycle,2,0.3,3.5,0.03\ncycle,3,0.4,4.9,0.04\nrefine,1,0.35,4.6,0.03\nrefine,2,0.37,4.75,0.03\n";
+        gui::ChartWidget chart_widget;
+        chart_widget.resize(700, 400);
+        chart_widget.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&chart_widget));
+        vtkNew<CapturedVtkOutput> output;
+        vtkSmartPointer<vtkOutputWindow> previous = vtkOutputWindow::GetInstance();
+        vtkOutputWindow::SetInstance(output);
+        const Result first = render::read_vem_history(one);
+        chart_widget.show_curves(render::curves_for_series(first, "history", "run"),
+                                 render::chart_options_for_series(first, "history"));
+        const QImage img = chart_widget.canvas()->snapshot();
+        vtkOutputWindow::SetInstance(previous);
+        QVERIFY2(output->captured.find("<2 points") == std::string::npos, output->captured.c_str());
+        const double marker_pixels = fraction_like(img, render::palette_color(0)) * img.width() * img.height();
+        QVERIFY2(marker_pixels >= 12, qPrintable(QString("the first stage's point is not drawn (%1 px)").arg(marker_pixels)));
+
+        const Result history = render::read_vem_history(all);
+        chart_widget.show_curves(render::curves_for_series(history, "history", "run"),
+                                 render::chart_options_for_series(history, "history"));
+        chart_widget.canvas()->snapshot();
+        vtkChartXY* chart = chart_widget.chart();
+        QVERIFY(chart);
+        QVERIFY(QString::fromStdString(chart->GetAxis(vtkAxis::BOTTOM)->GetTitle()).startsWith("stage"));
+        const QStringList ticks = x_tick_labels(chart);
+        for (const char* kind : {"blow-up 1", "cycle 1", "refine 1"})
+            QVERIFY2(ticks.contains(kind), qPrintable(ticks.join(" | ")));
+    }
+
+    // A run with refinement: the progress bar counts the work of every stage kind, so at the cycle
+    // that reaches the target it stands below the share of the work done by then (the refinement
+    // trials still to come are counted), where it used to read blow-ups plus cycles over the
+    // estimated count (87 % before a long refinement); each refinement trial moves it on. The
+    // per-stage lines with CN and ETA, which packlab prints to stderr, are in the log pane.
+    void run_progress_counts_every_stage_and_the_log_shows_cycle_lines() {
+        auto w = window_with(tiny_scene(m_dir, "honest", "cn_tolerance = 0.01\nrefine_bisections = 6\n"));
+        auto* panel = w->scene_panel();
+        const QString out = m_dir.filePath("honest_out");
+        panel->set_output_dir(out);
+        struct Seen {
+            QString what;
+            int value, maximum;
+        };
+        std::vector<Seen> seen;
+        connect(panel, &gui::ScenePanel::live_document, this, [&](std::shared_ptr<gui::PackingDocument> d) {
+            const QString label = QString::fromStdString(d->label);
+            seen.push_back({label.mid(label.indexOf('(') + 1).chopped(1), panel->progress_bar()->value(),
+                            panel->progress_bar()->maximum()});
+        });
+        QVERIFY(panel->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 180000);
+        // The work of each stage as history.csv records it: a blow-up step's relaxation (steps
+        // column, cumulative), a cycle's and a refinement trial's steps_per_cycle (1500).
+        QFile history(out + "/history.csv");
+        QVERIFY(history.open(QIODevice::ReadOnly));
+        QStringList rows = QString(history.readAll()).trimmed().split('\n');
+        rows.removeFirst();
+        std::vector<QString> stage;
+        std::vector<double> work_after;
+        double work = 0, last_steps = 0;
+        for (const QString& row : rows) {
+            const QStringList f = row.split(',');
+            const double steps = f[9].toDouble();
+            work += f[0] == "blowup" ? steps - last_steps : 1500.0;
+            if (f[0] != "refine") last_steps = steps;
+            stage.push_back(f[0] + " " + f[1]);
+            work_after.push_back(work);
+        }
+        QVERIFY2(std::count_if(stage.begin(), stage.end(), [](const QString& x) { return x.startsWith("refine"); }) >= 2,
+                 "the scene did not refine: no test of the refinement's share");
+        const auto at = [&](const QString& what) {
+            for (const Seen& s : seen)
+                if (s.what == what) return s;
+            return Seen{what, -1, -1};
+        };
+        const auto first_refine = std::find_if(stage.begin(), stage.end(), [](const QString& x) { return x.startsWith("refine"); });
+        const QString reached = *(first_refine - 1);  // the cycle that reached the target
+        const Seen bar = at(reached);
+        QVERIFY2(bar.maximum == 1000, qPrintable(QString("%1: bar max %2").arg(reached).arg(bar.maximum)));
+        const double share = work_after[std::size_t(first_refine - stage.begin() - 1)] / work;
+        qInfo("at %s the bar reads %.1f %% with %.1f %% of the work done; refine 1 at %.1f %%", qPrintable(reached),
+              bar.value / 10.0, 100 * share, at("refine 1").value / 10.0);
+        QVERIFY2(bar.value / 1000.0 <= share + 0.01,
+                 qPrintable(QString("at %1 the bar read %2 %, %3 % of the work was done")
+                                .arg(reached).arg(bar.value / 10.0).arg(100 * share, 0, 'f', 1)));
+        const Seen refine = at("refine 1");
+        QVERIFY2(refine.maximum == 1000 && refine.value > bar.value, "the refinement does not move the bar");
+        QCOMPARE(panel->progress_bar()->value(), 1000);
+        const QString log = panel->findChild<QPlainTextEdit*>("run_log")->toPlainText();
+        QVERIFY2(log.contains("VEM blow-up 1/4"), qPrintable(log));
+        const int cycle = log.indexOf("VEM cycle 1 ");
+        QVERIFY2(cycle >= 0, qPrintable(log));
+        const QString line = log.mid(cycle, log.indexOf('\n', cycle) - cycle);
+        QVERIFY2(line.contains("CN ") && line.contains("ETA"), qPrintable(line));
+        QVERIFY2(log.contains("VEM refine 1/6"), qPrintable(log));
+    }
+
+    // The 3D view's colour bar has its title and labels on a panel of the background colour, so
+    // spheres behind it (the view zoomed in until they fill it) do not show through the labels;
+    // a packing of one species still names it in the legend, on the background too.
+    void view3d_colour_bar_on_a_background_and_a_one_species_legend() {
+        Packing p = two_species_packing(400, 0, 13);
+        for (auto& q : p.particles) q.radius *= 1.3;  // contacts: a colour bar of several values
+        auto w = window_with(write_packing_file(m_dir, "one_species_bar.packing", p));
+        w->show_tab("3D");
+        QTest::qWait(50);
+        vtkRenderer* r = w->view3d()->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
+        const auto text_actor = [&](const char* text) -> vtkTextActor* {
+            vtkActor2DCollection* actors = r->GetActors2D();
+            actors->InitTraversal();
+            while (vtkActor2D* a = actors->GetNextActor2D())
+                if (auto* t = vtkTextActor::SafeDownCast(a); t && t->GetInput() && std::string(t->GetInput()) == text) return t;
+            return nullptr;
+        };
+        vtkTextActor* legend = text_actor("S");
+        QVERIFY2(legend, "one species: no legend");
+        QVERIFY(legend->GetTextProperty()->GetBackgroundOpacity() > 0.5);
+        w->set_color_by("coordination");
+        QTest::qWait(50);
+        r = w->view3d()->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
+        r->GetActiveCamera()->Zoom(6.0);  // spheres everywhere behind the bar
+        const QImage img = w->view3d()->canvas()->snapshot();
+        // The bar spans x 0.84-0.98 and y 0.1-0.9 of the view, its labels right of its swatches.
+        const QImage labels = img.copy(int(0.915 * img.width()), int(0.15 * img.height()), int(0.06 * img.width()),
+                                       int(0.7 * img.height()));
+        const QImage behind = img.copy(int(0.3 * img.width()), int(0.3 * img.height()), int(0.3 * img.width()),
+                                       int(0.4 * img.height()));
+        QVERIFY2(colourful_fraction(behind) > 0.5, "the zoomed view is not full of spheres");
+        QVERIFY2(colourful_fraction(labels) < 0.05,
+                 qPrintable(QString("spheres show through the labels: %1").arg(colourful_fraction(labels))));
     }
 
     // Export writes the current view as a PNG that reads back with the view's content.
@@ -1241,6 +1523,42 @@ private slots:
 
     // Not a test (not registered with CTest): opens the run folder $PACKLAB_GUI_TOUR_RUN, goes
     // through every tab and exports each as PNG into $PACKLAB_GUI_TOUR_OUT. Run by
+    // bench/gui_cancel.sh: click -> "Cancelled" on a real scene (default the quick scene), as a
+    // user sees it: the Cancel button clicked at varied points of the blow-up and the cycles,
+    // the time until the status line says Cancelled. Prints each trial and the median; asserts
+    // nothing about the time (a bench, not a test; not in CTest).
+    void bench_cancel_latency() {
+        const QString scene = qEnvironmentVariable("PACKLAB_GUI_BENCH_CANCEL_SCENE");
+        if (scene.isEmpty()) QSKIP("set PACKLAB_GUI_BENCH_CANCEL_SCENE (bench/gui_cancel.sh does)");
+        const int trials = std::max(1, qEnvironmentVariableIntValue("PACKLAB_GUI_BENCH_CANCEL_TRIALS"));
+        auto w = window_with(scene.toStdString());
+        auto* panel = w->scene_panel();
+        auto* cancel = panel->findChild<QPushButton*>("cancel_button");
+        auto* status = panel->findChild<QLabel*>("run_status");
+        std::vector<double> ms;
+        for (int t = 0; t < trials; ++t) {
+            panel->set_output_dir(m_dir.filePath(QString("cancel_bench_%1").arg(t)));
+            int stages = 0;
+            QString last;
+            const auto c = connect(panel, &gui::ScenePanel::live_document, this,
+                                   [&](std::shared_ptr<gui::PackingDocument> d) { ++stages, last = QString::fromStdString(d->label); });
+            QVERIFY(panel->start_run());
+            // After the placement and t more stages, then partway into the next one.
+            QTRY_VERIFY_WITH_TIMEOUT(stages >= 1 + t, 600000);
+            QTest::qWait(150 + 233 * (t % 4));
+            QVERIFY(panel->running());
+            QElapsedTimer timer;
+            timer.start();
+            QTest::mouseClick(cancel, Qt::LeftButton);
+            QTRY_VERIFY_WITH_TIMEOUT(status->text().startsWith("Cancelled"), 60000);
+            ms.push_back(static_cast<double>(timer.elapsed()));
+            disconnect(c);
+            qInfo("trial %d: cancelled after %s: %.0f ms from the click to \"Cancelled\"", t + 1, qPrintable(last), ms.back());
+        }
+        std::sort(ms.begin(), ms.end());
+        qInfo("cancel latency over %d trials: median %.0f ms, max %.0f ms", trials, ms[ms.size() / 2], ms.back());
+    }
+
     // bench/gui_tour.sh, to look at the GUI on a real run (e.g. the quick scene's out/quick).
     void tour_of_a_run_folder() {
         const QString run = qEnvironmentVariable("PACKLAB_GUI_TOUR_RUN"), out = qEnvironmentVariable("PACKLAB_GUI_TOUR_OUT");

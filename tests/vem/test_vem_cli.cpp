@@ -129,3 +129,19 @@ TEST(VemCli, BlowupMassScalingLetsTheStructureSetTheBlowupTimeStep) {
         << slurp(dir / "stderr.txt");
     EXPECT_EQ(slurp(dir / "voids_t1" / "packing.packing"), slurp(dir / "voids_t2" / "packing.packing"));
 }
+
+// The per-stage progress lines (blow-up, cycle with its CN and ETA) reach stderr through the
+// context's progress_log, as before that channel existed, and stay out of the run log (stdout).
+TEST(VemCli, ProgressLinesGoToStderrNotTheLog) {
+    const fs::path dir = fresh("progress_lines");
+    std::ofstream(dir / "scene.toml") << tiny;
+    ASSERT_EQ(run((dir / "scene.toml").string() + " -o " + (dir / "out").string(), dir), 0) << slurp(dir / "stderr.txt");
+    const std::string err = slurp(dir / "stderr.txt"), out = slurp(dir / "stdout.txt");
+    EXPECT_NE(err.find("VEM blow-up 1/3"), std::string::npos) << err;
+    const auto cycle = err.find("VEM cycle 1 ");
+    ASSERT_NE(cycle, std::string::npos) << err;
+    const std::string line = err.substr(cycle, err.find('\n', cycle) - cycle);
+    EXPECT_NE(line.find("CN "), std::string::npos) << line;
+    EXPECT_NE(line.find("ETA"), std::string::npos) << line;
+    EXPECT_EQ(out.find("VEM cycle"), std::string::npos) << out;
+}

@@ -17,7 +17,9 @@ namespace packlab {
 // What a protocol shows after each finished stage: for live views (the GUI) and tests.
 struct StageSnapshot {
     std::string what;        // as on_stage, e.g. "cycle 3"
-    double fraction = 0;     // estimated fraction of the whole run done, in [0, 1]
+    // Estimated fraction of the whole run done, in [0, 1]; negative when the protocol cannot say
+    // (the VEM past its estimate of the cycle count: a GUI shows a busy bar).
+    double fraction = 0;
     Packing state;           // every particle now (voids included, as their own species), SI
 };
 
@@ -39,6 +41,10 @@ struct ProtocolContext {
     // When set, called after each finished stage (after on_stage) with the whole state. Building the
     // snapshot costs a copy of the particles, so protocols only do it when this is set.
     std::function<void(const StageSnapshot& snapshot)> on_snapshot;
+    // API 2.1. Where per-stage progress lines go ("VEM cycle 3 ... CN ... ETA ..."): stderr for
+    // packlab, the log pane for packlab-gui. With `terminal` a line may redraw the previous one
+    // ("\r\033[K" in front, no newline). nullptr: std::cerr (a 2.0 host never sets it).
+    std::ostream* progress_log = nullptr;
 };
 
 class Protocol {

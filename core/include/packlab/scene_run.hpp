@@ -40,6 +40,7 @@ struct SceneRunHooks {
     ProgressFn progress;                                 // the plain job's progress (may be empty)
     std::function<void(const std::string& what)> on_stage;            // protocols: after each stage
     std::function<void(const StageSnapshot& snapshot)> on_snapshot;   // protocols: the state after each stage
+    std::ostream* progress_log = nullptr;  // protocols' per-stage progress lines (ProtocolContext::progress_log)
 };
 
 struct SceneRunOutcome {

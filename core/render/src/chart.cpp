@@ -23,6 +23,7 @@
 #include <vtkPlotPoints.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkStringArray.h>
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
 
@@ -184,6 +185,7 @@ ChartOptions chart_options_for_series(const Result& result, const std::string& s
     o.x_label = !h.x_label.empty() ? h.x_label : !h.x.empty() ? h.x : s.columns.empty() ? "" : s.columns[0];
     o.log_x = h.log_x;
     o.log_y = h.log_y;
+    if (result.metric == "vem" && series == "history") o.x_ticks = vem_stage_ticks(result);
     o.y2_label = h.y2_label;
     if (!h.y_label.empty()) {
         o.y_label = h.y_label;
@@ -206,7 +208,9 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
     if (!view) throw UserError("chart: no view");
     const auto [pw, ph] = view_pixels(view);
     (void)pw;
-    const int font = ph > 0 ? std::max(10, static_cast<int>(std::lround(0.028 * ph))) : 14;
+    const int font = o.font_size > 0 ? o.font_size
+                     : ph > 0        ? std::max(10, static_cast<int>(std::lround(0.028 * ph)))
+                                     : 14;
     vtkNew<vtkChartXY> chart;
     const Rgb bg = background_color(), fg = foreground_color();
     view->GetRenderer()->SetBackground(bg[0], bg[1], bg[2]);
@@ -274,17 +278,20 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
         vtkNew<vtkTable> table;
         table->AddColumn(xa);
         table->AddColumn(ya);
-        vtkPlot* plot = chart->AddPlot(c.line ? vtkChart::LINE : vtkChart::POINTS);
+        // A line needs two points (VTK warns "Attempted to paint a line with <2 points" for one, e.g.
+        // at a run's first stage): a single point is drawn as a marker, so it is still seen.
+        const bool as_line = c.line && xa->GetNumberOfTuples() >= 2;
+        vtkPlot* plot = chart->AddPlot(as_line ? vtkChart::LINE : vtkChart::POINTS);
         plot->SetInputData(table, 0, 1);
         const Rgb col = palette_color(c.color);
         plot->SetColor(col[0], col[1], col[2]);
         plot->SetWidth(c.line ? 2.0f : 1.0f);
         if (auto* pp = vtkPlotPoints::SafeDownCast(plot)) {
-            pp->SetMarkerStyle(c.points ? vtkPlotPoints::CIRCLE : vtkPlotPoints::NONE);
+            pp->SetMarkerStyle(c.points || !as_line ? vtkPlotPoints::CIRCLE : vtkPlotPoints::NONE);
             pp->SetMarkerSize(std::max(5.0f, static_cast<float>(font) * 0.5f));
         }
-        if (c.line && c.points) plot->GetPen()->SetLineType(vtkPen::SOLID_LINE);
-        if (c.right_axis && !c.points) plot->GetPen()->SetLineType(vtkPen::DASH_LINE);
+        if (as_line && c.points) plot->GetPen()->SetLineType(vtkPen::SOLID_LINE);
+        if (as_line && c.right_axis && !c.points) plot->GetPen()->SetLineType(vtkPen::DASH_LINE);
         plot->SetLabel(c.label);
         plot->SetLegendVisibility(!c.label.empty());
         if (c.right_axis) {
@@ -350,6 +357,16 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
     style_axis(vtkAxis::BOTTOM, o.x_label, o.log_x);
     style_axis(vtkAxis::LEFT, o.y_label, o.log_y);
     if (right) style_axis(vtkAxis::RIGHT, o.y2_label, false);
+    if (!o.x_ticks.empty()) {
+        vtkNew<vtkDoubleArray> positions;
+        vtkNew<vtkStringArray> labels;
+        for (const auto& [x, label] : o.x_ticks) {
+            if (o.log_x && x <= 0.0) continue;
+            positions->InsertNextValue(o.log_x ? std::log10(x) : x);
+            labels->InsertNextValue(label);
+        }
+        chart->GetAxis(vtkAxis::BOTTOM)->SetCustomTickPositions(positions, labels);
+    }
     chart->SetShowLegend(o.legend);
     if (o.legend) {
         vtkChartLegend* legend = chart->GetLegend();
@@ -393,6 +410,34 @@ LegendCorner least_crowded_corner(const std::vector<std::pair<double, double>>& 
     return best;
 }
 
+std::vector<std::pair<double, std::string>> vem_stage_ticks(const Result& history) {
+    std::vector<std::pair<double, std::string>> ticks;
+    if (history.series.empty()) return ticks;
+    const ResultSeries& s = history.series.front();
+    const int x = column_of(s, "cycle"), index = column_of(s, "index"), code = column_of(s, "stage_code");
+    if (x < 0 || index < 0 || code < 0) return ticks;
+    static const char* const kinds[] = {"blow-up", "cycle", "refine"};
+    const auto kind_name = [](int c) { return c >= 0 && c < 3 ? std::string(kinds[c]) : fmt::format("stage {}", c); };
+    // About 8 ticks in all: the first stage of each kind, named, and every `every`-th stage of a
+    // kind between, numbered, unless the next kind begins within half of `every` (labels collide).
+    const std::size_t n = s.rows.size();
+    const std::size_t every = std::max<std::size_t>(1, (n + 7) / 8);
+    const auto code_of = [&](std::size_t i) { return static_cast<int>(s.rows[i][static_cast<std::size_t>(code)]); };
+    std::size_t kind_start = 0, next_kind = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto& row = s.rows[i];
+        const auto stage_index = static_cast<long long>(row[static_cast<std::size_t>(index)]);
+        if (i == 0 || code_of(i) != code_of(i - 1)) {
+            kind_start = i;
+            for (next_kind = i + 1; next_kind < n && code_of(next_kind) == code_of(i);) ++next_kind;
+            ticks.emplace_back(row[static_cast<std::size_t>(x)], fmt::format("{} {}", kind_name(code_of(i)), stage_index));
+        } else if ((i - kind_start) % every == 0 && 2 * (next_kind - i) > every) {
+            ticks.emplace_back(row[static_cast<std::size_t>(x)], fmt::format("{}", stage_index));
+        }
+    }
+    return ticks;
+}
+
 Result read_vem_history(const std::string& path) {
     const CsvText text = read_csv_text(path, "cannot read the VEM history (missing or unreadable)",
                                                        "the VEM history is empty (no header line)");
@@ -411,12 +456,14 @@ Result read_vem_history(const std::string& path) {
     r.metric = "vem";
     ResultSeries s;
     s.name = "history";
-    s.doc = "VEM history: one row per cycle (history.csv)";
+    s.doc = "VEM history: one row per stage (history.csv): blow-up steps, cycles, refinement trials";
     s.columns.push_back("cycle");
     for (std::size_t c = 0; c < header.size(); ++c)
         if (static_cast<int>(c) != stage_col) s.columns.push_back(header[c]);
     if (stage_col >= 0) s.columns.push_back("stage_code");
-    std::map<std::string, int> stages;
+    // Fixed codes for the VEM's stage kinds, so that vem_stage_ticks can name them; any other
+    // name gets the next code in the order first seen.
+    std::map<std::string, int> stages = {{"blowup", 0}, {"cycle", 1}, {"refine", 2}};
     for (const auto& text_row : text.rows) {
         const auto& f = text_row.fields;
         std::vector<double> row{static_cast<double>(s.rows.size())};
@@ -432,7 +479,7 @@ Result read_vem_history(const std::string& path) {
     // CN with markers on the left axis; the maximum overlap (when the file has it) dashed on the right.
     s.plot.x = "cycle";
     s.plot.title = "VEM history";
-    s.plot.x_label = "cycle";
+    s.plot.x_label = "stage (blow-ups, cycles, refinements)";
     s.plot.y_label = "CN";
     s.plot.headline = true;
     s.plot.y.push_back({"cn", "CN", true, true, false, ""});

@@ -19,6 +19,7 @@
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
+#include <vtkProperty2D.h>
 #include <vtkScalarBarActor.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
@@ -116,13 +117,21 @@ std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOp
         t->GetPositionCoordinate()->SetValue(0.5, 0.97);
         renderer->AddActor2D(t);
     }
-    if (by_species && detail::species_present(frame).size() > 1) {
-        // The legend: each species' name in its own colour, top left.
+    // Text over the spheres sits on the background colour (nearly opaque), so that it reads over
+    // particles of any colour.
+    const auto on_background = [&](vtkTextProperty* p) {
+        p->SetBackgroundColor(bg[0], bg[1], bg[2]);
+        p->SetBackgroundOpacity(0.85);
+    };
+    if (by_species) {
+        // The legend: each species' name in its own colour, top left; one species too (a
+        // finished VEM packing has only "structural"), so the colour is always named.
         double y = 0.95;
         for (int sp : detail::species_present(frame)) {
             vtkNew<vtkTextActor> t;
             t->SetInput(detail::species_name(frame, sp).c_str());
             detail::style_text(t->GetTextProperty(), font, true);
+            on_background(t->GetTextProperty());
             const Rgb c = palette_color(sp);
             t->GetTextProperty()->SetColor(c[0], c[1], c[2]);
             t->GetTextProperty()->SetVerticalJustificationToTop();
@@ -139,6 +148,10 @@ std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOp
         bar->UnconstrainedFontSizeOn();
         detail::style_text(bar->GetTitleTextProperty(), font);
         detail::style_text(bar->GetLabelTextProperty(), font * 4 / 5);
+        // The title and labels on a panel of the background colour, not over the spheres.
+        bar->DrawBackgroundOn();
+        bar->GetBackgroundProperty()->SetColor(bg[0], bg[1], bg[2]);
+        bar->GetBackgroundProperty()->SetOpacity(0.85);
         bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
         bar->GetPositionCoordinate()->SetValue(0.84, 0.1);
         bar->SetPosition2(0.14, 0.8);

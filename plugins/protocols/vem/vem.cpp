@@ -132,6 +132,8 @@ void Vem::run(ProtocolContext& ctx) {
     const auto t0 = std::chrono::steady_clock::now();
     const Scene& scene = *ctx.scene;
     std::ostream& log = *ctx.log;
+    // The per-stage lines (CN, ETA): packlab's stderr, packlab-gui's log pane.
+    std::ostream& progress_log = ctx.progress_log ? *ctx.progress_log : std::cerr;
     VemSetup setup = box_stage(ctx);
     const VemParams& v = setup.v;
     const UnitSystem& u = setup.u;
@@ -221,11 +223,11 @@ void Vem::run(ProtocolContext& ctx) {
         save_checkpoint(checkpoint_path, progress);
     };
     auto show = [&](const std::string& line) {
-        if (ctx.terminal) std::cerr << "\r\033[K" << line << std::flush;
-        else std::cerr << line << "\n";
+        if (ctx.terminal) progress_log << "\r\033[K" << line << std::flush;
+        else progress_log << line << "\n";
     };
     auto interrupted = [&](const std::string& where) {
-        if (ctx.terminal) std::cerr << "\n";
+        if (ctx.terminal) progress_log << "\n";
         log << fmt::format("interrupted {}: the checkpoint is complete; continue with: packlab run --resume {}\n",
                            where, ctx.out_dir);
         ctx.interrupted = true;
@@ -237,20 +239,35 @@ void Vem::run(ProtocolContext& ctx) {
                                    (static_cast<double>(v.n_void) * 4.0 / 3.0 * pi));
     const auto expected_cycles =
         std::min<std::int64_t>(v.max_cycles, static_cast<std::int64_t>(std::ceil(r_jam / v.initial_void_radius)));
-    auto snapshot = [&](const std::string& what, std::int64_t stages_done) {
+    // The fraction done, counted in steps: blow-up steps of blowup_relax_steps, cycles and
+    // refinement trials of steps_per_cycle. The cycles' count is the estimate above until the
+    // target is reached, then the refinement's trials (at most refine_bisections) are what is
+    // left; past the estimate, with the target not reached, nobody knows: -1 (a busy bar).
+    const double blowup_work = static_cast<double>(v.blowup_steps * v.blowup_relax_steps);
+    const double cycle_work = static_cast<double>(v.steps_per_cycle);
+    const std::int64_t refine_trials = v.cn_tolerance > 0 ? v.refine_bisections : 0;
+    const auto fraction_done = [&](std::int64_t blowups, std::int64_t cycles, bool target_reached,
+                                   std::int64_t trials) {
+        if (!target_reached && cycles > 0 && cycles >= expected_cycles) return -1.0;
+        const std::int64_t all_cycles = target_reached ? cycles : std::max(cycles, expected_cycles);
+        const double total = blowup_work + cycle_work * static_cast<double>(all_cycles + refine_trials);
+        const double done = static_cast<double>(blowups * v.blowup_relax_steps) +
+                            cycle_work * static_cast<double>(cycles + trials);
+        return total > 0.0 ? std::min(1.0, done / total) : 0.0;
+    };
+    auto snapshot = [&](const std::string& what, double fraction, const Engine& e) {
         if (!ctx.on_snapshot) return;
         StageSnapshot shot;
         shot.what = what;
-        shot.fraction = std::min(1.0, static_cast<double>(stages_done) /
-                                          static_cast<double>(std::max<std::int64_t>(v.blowup_steps + expected_cycles, 1)));
-        shot.state = packing_from_state(engine->state(), engine->box().edge(), u.length(), {"structural", "void"},
+        shot.fraction = fraction;
+        shot.state = packing_from_state(e.state(), e.box().edge(), u.length(), {"structural", "void"},
                                         {v.density_s, v.density_v});
         ctx.on_snapshot(shot);
     };
     if (fresh_start) {
         // A checkpoint of the placement, so that a stop during the first blow-up step can resume.
         checkpoint(*engine);
-        snapshot("placement", 0);
+        snapshot("placement", 0.0, *engine);
     }
 
     // Blow-up: m steps of +r_S/(m+1) on every structural radius, each followed by relaxation.
@@ -296,10 +313,10 @@ void Vem::run(ProtocolContext& ctx) {
         checkpoint(*engine);
         show(fmt::format("VEM blow-up {}/{}  {:.0f} s", k, v.blowup_steps, wall()));
         if (ctx.on_stage) ctx.on_stage(fmt::format("blowup {}", k));
-        snapshot(fmt::format("blowup {}", k), k);
+        snapshot(fmt::format("blowup {}", k), fraction_done(k, 0, false, 0), *engine);
         if (stop_now()) return interrupted(fmt::format("after blow-up step {}", k));
     }
-    if (ctx.terminal) std::cerr << "\n";
+    if (ctx.terminal) progress_log << "\n";
     // Mass scaling is for the blow-up only: the cycles run at the voids' true mass.
     if (mass_scaling) engine->set_species_density(void_species, config.species[void_species].density);
 
@@ -327,8 +344,11 @@ void Vem::run(ProtocolContext& ctx) {
                          static_cast<double>(cycle + 1) * v.initial_void_radius, last.mean_cn, v.target_cn, per_cycle,
                          eta));
         if (ctx.on_stage) ctx.on_stage(fmt::format("cycle {}", cycle));
-        snapshot(fmt::format("cycle {}", cycle), v.blowup_steps + cycle);
-        if (last.mean_cn >= v.target_cn) {
+        const bool target_reached = last.mean_cn >= v.target_cn;
+        const bool refining = target_reached && v.cn_tolerance > 0 && last.mean_cn - v.target_cn > v.cn_tolerance;
+        snapshot(fmt::format("cycle {}", cycle),
+                 fraction_done(v.blowup_steps, cycle, target_reached, refining ? 0 : refine_trials), *engine);
+        if (target_reached) {
             reached = true;
             // Refinement: the CN jumps within one cycle, so whole r_V0 steps overshoot. Bisect the
             // void radius of this cycle, each trial run from the state before it.
@@ -348,6 +368,10 @@ void Vem::run(ProtocolContext& ctx) {
                                                        cycle, cycle - 1));
                     const CoordinationResult cn = measure(trial);
                     add_row("refine", b, trial, cn);
+                    show(fmt::format("VEM refine {}/{}  r_V {:.4g} r_S  CN {:.3f} -> {:.3f} +- {}", b,
+                                     v.refine_bisections, mid, cn.mean_cn, v.target_cn, v.cn_tolerance));
+                    if (ctx.on_stage) ctx.on_stage(fmt::format("refine {}", b));
+                    snapshot(fmt::format("refine {}", b), fraction_done(v.blowup_steps, cycle, true, b), trial);
                     if (cn.mean_cn >= v.target_cn) {
                         hi = mid;
                         // The smallest radius that reaches the target is the refined result.
@@ -369,7 +393,7 @@ void Vem::run(ProtocolContext& ctx) {
         checkpoint(*engine);
         if (stop_now()) return interrupted(fmt::format("after cycle {}", cycle));
     }
-    if (ctx.terminal) std::cerr << "\n";
+    if (ctx.terminal) progress_log << "\n";
 
     // The result: delete the voids; the structural particles are the microstructure (s.3.5).
     const std::size_t logged_warnings = warnings.size();  // the ones before the run, logged already

@@ -25,6 +25,13 @@ struct ChartOptions {
     std::string title, x_label, y_label, y2_label;
     bool log_x = false, log_y = false;  // non-positive values are dropped from a log axis
     bool legend = true;
+    // Text size in pixels (axis labels 5/6 of it, the title 5/4, markers half): 0 = 2.8 % of the
+    // view's height, at least 10 (images of any size look alike); a window sets its own, so that
+    // every chart in it has one style whatever its pane's height.
+    int font_size = 0;
+    // Ticks on the x axis at these values with these labels, in place of VTK's own (e.g. where
+    // each stage kind of a VEM history begins: vem_stage_ticks); empty = VTK's numbers.
+    std::vector<std::pair<double, std::string>> x_ticks;
 };
 
 // Adds a vtkChartXY with one plot per curve (points and/or line), axis titles, legend, white
@@ -76,8 +83,15 @@ std::vector<double> evaluate_fit(const ResultFit& fit, const std::vector<double>
 
 // Result{metric "vem", series "history"} from a VEM history.csv: columns cycle (row number, 0..),
 // then every numeric column of the file (index, void_radius_rS, ..., cn, mean_overlap,
-// max_overlap, ...) and stage_code (0 for the first stage name seen, 1 for the next, ...).
+// max_overlap, ...) and stage_code (0 blowup, 1 cycle, 2 refine; another stage name the next
+// code in the order first seen). Its x axis counts stages, of every kind: chart_options_for_series
+// gives it vem_stage_ticks.
 // UserError naming the file when it is missing, empty or malformed.
 Result read_vem_history(const std::string& history_csv);
+
+// Where each stage kind of a read_vem_history result begins, as x-axis ticks labelled with the
+// kind and its own index ("blow-up 1", "cycle 1", "refine 1"), and plain indices between them,
+// about 8 ticks in all. Empty when the result lacks the cycle, index or stage_code column.
+std::vector<std::pair<double, std::string>> vem_stage_ticks(const Result& history);
 
 }  // namespace packlab::render
