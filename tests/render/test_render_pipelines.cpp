@@ -522,8 +522,8 @@ TEST(History, VemHistoryAsAResult) {
     std::ofstream(path) << "stage,index,void_radius_rS,void_radius_m,cn,mean_overlap,max_overlap,strain_energy_J,"
                            "kinetic_energy_J,steps,time_step_s,wall_s\n"
                            "blowup,0,0.5,1e-07,0,0,0,0,0,0,1e-9,0.001\n"
-                           "expand,0,0.6,1.2e-07,3.5,0.001,0.01,1e-12,1e-13,100,1e-9,0.2\n"
-                           "expand,1,0.7,1.4e-07,4.5,0.002,0.02,2e-12,1e-13,200,1e-9,0.4\n";
+                           "cycle,0,0.6,1.2e-07,3.5,0.001,0.01,1e-12,1e-13,100,1e-9,0.2\n"
+                           "cycle,1,0.7,1.4e-07,4.5,0.002,0.02,2e-12,1e-13,200,1e-9,0.4\n";
     const Result r = read_vem_history(path);
     EXPECT_EQ(r.metric, "vem");
     ASSERT_EQ(r.series.size(), 1u);
@@ -534,7 +534,13 @@ TEST(History, VemHistoryAsAResult) {
     ASSERT_EQ(s.rows.size(), 3u);
     EXPECT_EQ(s.rows[2][0], 2.0);
     EXPECT_EQ(s.rows[0].back(), 0.0);
-    EXPECT_EQ(s.rows[2].back(), 1.0);
+    EXPECT_EQ(s.rows[2].back(), 1.0);  // the stage kinds' fixed codes: blowup 0, cycle 1, refine 2
+    // The x axis counts stages: ticks name where each kind begins, with its own index.
+    const auto ticks = vem_stage_ticks(r);
+    ASSERT_GE(ticks.size(), 2u);
+    EXPECT_EQ(ticks[0], (std::pair<double, std::string>{0.0, "blow-up 0"}));
+    EXPECT_EQ(ticks[1], (std::pair<double, std::string>{1.0, "cycle 0"}));
+    EXPECT_EQ(chart_options_for_series(r, "history").x_ticks, ticks);
     const auto curves = curves_for_series(r, "history", "run");
     ASSERT_EQ(curves.size(), 2u);
     EXPECT_EQ(curves[0].y, (std::vector<double>{0, 3.5, 4.5}));
