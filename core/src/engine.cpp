@@ -159,7 +159,8 @@ void Engine::compute_time_step() {
 
 // A pair listed at distance d0 >= r_i + r_j + skin can since have closed in by at most the two
 // displacements plus the two radius growths: rebuild before that can reach the skin.
-bool Engine::needs_rebuild() const { return 2.0 * (m_disp + m_growth) >= m_config.skin; }
+bool Engine::needs_rebuild() const { return beyond_skin(m_disp); }
+bool Engine::beyond_skin(double displacement) const { return 2.0 * (displacement + m_growth) >= m_config.skin; }
 
 void Engine::rebuild() {
     check_finite();
@@ -234,7 +235,7 @@ void Engine::check_finite() const {
 }
 
 template <bool Viscous, bool Shear, bool Local, bool GlobalViscous>
-void Engine::step_kernel() {
+std::int64_t Engine::step_kernel(std::int64_t max_steps) {
     const auto n = static_cast<std::int64_t>(m_state.size());
     State& s = m_state;
     double* __restrict x = s.x.data(); double* __restrict y = s.y.data(); double* __restrict z = s.z.data();
@@ -263,7 +264,6 @@ void Engine::step_kernel() {
     const double alpha = m_config.local_damping;
     const double c_visc = m_config.viscous_damping;
     const PeriodicBox box = m_box;
-    double max_disp = 0.0;
 
     simd::ForceInput vec;
     if (!Shear && m_kernel != ForceKernel::scalar) {
@@ -294,8 +294,25 @@ void Engine::step_kernel() {
     const std::int64_t groups = m_list.groups();
     const bool avx512 = m_kernel == ForceKernel::avx512;
 
-#pragma omp parallel if (runs_parallel())
+    // One parallel region for a run of steps (until a rebuild is due or max_steps are done): per
+    // step the threads meet twice (the forces are known; the update is done and the displacement
+    // known) instead of three times with a region per step (start, forces, end). With passive
+    // waiting each meeting is a sleep and a wake-up, which was most of what the second thread lost
+    // on the 16000-particle peer workloads (bench/README.md).
+    const int team = runs_parallel() ? omp_get_max_threads() : 1;
+    // Each thread's largest squared displacement of a step, alternate halves on alternate steps
+    // (so a thread may write the next step's while another still reads this one's), a cache line
+    // per thread.
+    constexpr int pad = 8;
+    std::vector<double> step_max(static_cast<std::size_t>(2 * team * pad), 0.0);
+    std::int64_t steps_out = 0;
+    double max_disp = 0.0;
+#pragma omp parallel num_threads(team) if (team > 1)
     {
+    const int nth_team = omp_get_num_threads(), me = omp_get_thread_num();
+    std::int64_t done = 0;
+    double largest = 0.0;
+    while (done < max_steps) {
         if (!Shear && m_kernel != ForceKernel::scalar) {
             // The vector kernel over this thread's share of the groups (as schedule(static) would
             // split them); each particle's force is independent of the split.
@@ -391,14 +408,13 @@ void Engine::step_kernel() {
         }
         }  // scalar loop
         // Every force is known: now damp and move (central differences: v at half steps).
+        double mine = 0.0;
         if (!Shear && avx512) {
             // The same update 8 particles at a time (bit-identical: the same operations per lane).
             const std::int64_t nth = omp_get_num_threads(), tid = omp_get_thread_num();
-            const double mine = simd::update_avx512(upd, groups * tid / nth, groups * (tid + 1) / nth);
-#pragma omp critical(packlab_step_displacement)
-            max_disp = std::max(max_disp, mine);
+            mine = simd::update_avx512(upd, groups * tid / nth, groups * (tid + 1) / nth);
         } else {
-#pragma omp for schedule(static) reduction(max : max_disp)
+#pragma omp for schedule(static) nowait
         for (std::int64_t i = 0; i < n; ++i) {
             double gx = fx[i], gy = fy[i], gz = fz[i];
             if constexpr (Local) {
@@ -433,13 +449,29 @@ void Engine::step_kernel() {
             }
             const double ddx = box.image(xn - x0[i]), ddy = box.image(yn - y0[i]), ddz = box.image(zn - z0[i]);
             const double disp2 = ddx * ddx + ddy * ddy + ddz * ddz;
-            max_disp = std::max(max_disp, disp2);
+            mine = std::max(mine, disp2);
         }
         }  // scalar update
+        // The step's largest displacement, the same on every thread (the max of the threads'
+        // maxima is the max over all particles, in any order), and with it the same decision.
+        const int half = static_cast<int>(done & 1);
+        step_max[static_cast<std::size_t>((half * team + me) * pad)] = mine;
+#pragma omp barrier
+        largest = 0.0;
+        for (int t = 0; t < nth_team; ++t)
+            largest = std::max(largest, step_max[static_cast<std::size_t>((half * team + t) * pad)]);
+        ++done;
+        if (beyond_skin(std::sqrt(largest))) break;
+    }
+    if (me == 0) {
+        steps_out = done;
+        max_disp = largest;
+    }
     }
     // Current displacement from the rebuild positions is what bounds how far a pair can have
     // closed in since then, so no running maximum is needed.
     m_disp = std::sqrt(max_disp);
+    return steps_out;
 }
 
 }  // namespace packlab
@@ -447,7 +479,7 @@ void Engine::step_kernel() {
 namespace packlab {
 
 void Engine::run(std::int64_t steps) {
-    using Kernel = void (Engine::*)();
+    using Kernel = std::int64_t (Engine::*)(std::int64_t);
     // One instantiation per combination of effects, so the hot loop never branches on an effect
     // the scene does not have.
     static constexpr Kernel kernels[16] = {
@@ -466,10 +498,14 @@ void Engine::run(std::int64_t steps) {
     // The caller may have edited the state since the last run (velocities, positions).
     refresh_bodies();
     constexpr std::int64_t finite_check_every = 1000;
-    for (std::int64_t s = 0; s < steps; ++s) {
-        (this->*kernel)();
-        m_time += m_dt;
-        ++m_steps;
+    // The kernel runs steps until a rebuild is due, up to the next finite check at most: the same
+    // checks after the same steps as one step at a time.
+    for (std::int64_t left = steps; left > 0;) {
+        const std::int64_t chunk = std::min(left, finite_check_every - m_steps % finite_check_every);
+        const std::int64_t done = (this->*kernel)(chunk);
+        for (std::int64_t k = 0; k < done; ++k) m_time += m_dt;  // the clock as step by step
+        m_steps += done;
+        left -= done;
         if (needs_rebuild()) rebuild();
         else if (m_steps % finite_check_every == 0) check_finite();
     }

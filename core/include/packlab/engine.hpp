@@ -95,12 +95,16 @@ public:
     std::size_t history_slots() const { return m_shear_x.size(); }
 
 private:
+    // Up to max_steps steps, stopping after the first that needs a rebuild; returns the steps done.
     template <bool Viscous, bool Shear, bool Local, bool GlobalViscous>
-    void step_kernel();
+    std::int64_t step_kernel(std::int64_t max_steps);
     void compute_pair_tables();
     void compute_time_step();
     void rebuild();
     bool needs_rebuild() const;
+    // Whether a pair listed at the last rebuild may have closed in by the skin, with every
+    // particle within `displacement` of where it was then.
+    bool beyond_skin(double displacement) const;
     // Whether the loops run on every thread: at least parallel_threshold particles.
     bool runs_parallel() const { return static_cast<std::int64_t>(m_state.size()) >= m_config.parallel_threshold; }
     void check_finite() const;
