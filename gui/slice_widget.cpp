@@ -167,7 +167,10 @@ std::size_t SliceWidget::show_frame(const Frame& frame, const render::SliceOptio
     vtkNew<vtkCamera> saved;
     vtkRenderer* old = m_canvas->render_window()->GetRenderers()->GetFirstRenderer();
     const bool restore = m_has_scene && m_frame == &frame && old;
-    if (m_frame != &frame) m_picked = -1;  // another packing: its indices mean other particles
+    if (m_frame != &frame) {  // another packing: its indices mean other particles
+        m_picked = -1;
+        m_pick_info->setText(tr("Click a particle to pick it."));
+    }
     if (restore) saved->DeepCopy(old->GetActiveCamera());
     m_has_scene = false;
     m_frame = &frame;

@@ -711,6 +711,10 @@ private slots:
         QTest::mouseClick(canvas3d, Qt::LeftButton, {}, QPoint(canvas3d->width() / 2, canvas3d->height() / 2));
         QTRY_VERIFY(w->view3d()->picked() >= 0);
         QCOMPARE(slice->picked(), w->view3d()->picked());
+        // Another packing: its indices are other particles, so no pick and no old description.
+        QVERIFY(w->open_path(QString::fromStdString(m_packing_b)));
+        QCOMPARE(slice->picked(), -1L);
+        QVERIFY2(!slice->pick_info()->text().contains("particle id"), qPrintable(slice->pick_info()->text()));
         // Off the box face (the view's bottom-right corner, beyond the mask): nothing, in both.
         w->show_tab("Slice");
         QTest::qWait(50);
