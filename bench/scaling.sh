@@ -4,25 +4,29 @@
 #   - the engine: time per step and peak memory of `packlab run bench/scenes/dense.toml`
 #     (--no-report, no packing written, as bench/peers.sh runs it), on 1 thread;
 #   - each metric: time and peak memory of `packlab analyze PACKING --metric NAME` (its default
-#     parameters, all cores).
+#     parameters, all cores, or each thread count of --threads, with whether its results.json and
+#     CSVs are byte-identical to those of the first thread count).
 # Prints one table per part, with bytes per particle; the per-step time should grow linearly.
-# Usage: bench/scaling.sh [--sizes "1 2 4"] [--steps N] [--metrics "coordination ..."] [--build DIR]
+# Usage: bench/scaling.sh [--sizes "1 2 4"] [--steps N] [--metrics "coordination ..."] [--threads "1 2"] [--build DIR]
 #   --sizes    the replication factors k (N = 16000 k^3; default "1 2 4": 16000, 128000, 1024000)
 #   --steps    engine steps per size (default 200)
 #   --metrics  the metrics to time (default: every metric `packlab list` shows); "" for none
+#   --threads  run each metric with OMP_NUM_THREADS = each of these (default: all cores, once)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 build="$here/../build"
 sizes="1 2 4"
 steps=200
 metrics="-"
+threads=""
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --sizes) sizes="$2"; shift 2 ;;
         --steps) steps="$2"; shift 2 ;;
         --metrics) metrics="$2"; shift 2 ;;
+        --threads) threads="$2"; shift 2 ;;
         --build) build="$2"; shift 2 ;;
-        -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         *) echo "scaling.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -72,18 +76,32 @@ echo "B/p_incr: (peak - peak at the smallest size) / extra particles, the memory
 
 [[ -n "${metrics// /}" ]] || exit 0
 echo
-echo "metrics: packlab analyze PACKING --metric NAME (default parameters, $(nproc) threads); CPU = user + system"
-printf '%-22s %-9s %10s %10s %10s %10s\n' metric N wall_s CPU_s peak_MB B/part
+echo "metrics: packlab analyze PACKING --metric NAME (default parameters, ${threads:-$(nproc)} threads); CPU = user + system"
+echo "same: results.json and every CSV byte-identical to the run on the first thread count"
+printf '%-22s %-9s %7s %10s %10s %10s %10s %5s\n' metric N threads wall_s CPU_s peak_MB B/part same
 for m in $metrics; do
     for k in $sizes; do
-        f="$work/dense-x$k.data"; n=$((16000 * k * k * k)); out="$work/an-$m-x$k"
-        if ! /usr/bin/time -v -o "$out.time" "$packlab" analyze "$f" --metric "$m" -o "$out" > "$out.log" 2>&1; then
-            printf '%-22s %-9d %s\n' "$m" "$n" "failed: $(tail -1 "$out.log")"
-            continue
-        fi
-        mb="$(peak_mb "$out.time")"
-        printf '%-22s %-9d %10s %10s %10s %10.0f\n' "$m" "$n" "$(wall_s "$out.time")" "$(cpu_s "$out.time")" "$mb" \
-            "$(awk -v mb="$mb" -v n="$n" 'BEGIN {print mb * 1048576 / n}')"
+        f="$work/dense-x$k.data"; n=$((16000 * k * k * k)); first=""
+        for t in ${threads:-$(nproc)}; do
+            out="$work/an-$m-x$k-t$t"
+            if ! /usr/bin/time -v -o "$out.time" env OMP_NUM_THREADS="$t" "$packlab" analyze "$f" --metric "$m" \
+                    -o "$out" > "$out.log" 2>&1; then
+                printf '%-22s %-9d %7s %s\n' "$m" "$n" "$t" "failed: $(tail -1 "$out.log")"
+                continue
+            fi
+            same="-"
+            if [[ -z "$first" ]]; then first="$out"
+            else
+                same=yes
+                for g in "$first"/*; do cmp -s "$g" "$out/$(basename "$g")" || same=NO; done
+                [[ "$(ls "$first" | wc -l)" == "$(ls "$out" | wc -l)" ]] || same=NO
+            fi
+            mb="$(peak_mb "$out.time")"
+            printf '%-22s %-9d %7s %10s %10s %10s %10.0f %5s\n' "$m" "$n" "$t" "$(wall_s "$out.time")" \
+                "$(cpu_s "$out.time")" "$mb" "$(awk -v mb="$mb" -v n="$n" 'BEGIN {print mb * 1048576 / n}')" "$same"
+        done
+        # One size's outputs at a time: 1e6 particles' CSVs are tens of MB per run.
+        [[ -z "$first" ]] || rm -rf "$work"/an-"$m"-x"$k"-t*
     done
 done
 echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
