@@ -89,4 +89,10 @@ if(PACKLAB_BUILD_TESTS)
     set_tests_properties(gui.study.${_case} PROPERTIES LABELS gui TIMEOUT 600 RESOURCE_LOCK xvfb
       ENVIRONMENT "OMP_WAIT_POLICY=passive;QT_QPA_PLATFORM=xcb;XDG_CONFIG_HOME=${PROJECT_BINARY_DIR}/tests/gui/config")
   endforeach()
+  # docs/gui.md's cancel measurement, run as the docs say (one trial on the quick scene): the
+  # script runs and reports; the latency itself is not asserted.
+  add_test(NAME gui.bench_cancel_smoke
+    COMMAND bash ${PROJECT_SOURCE_DIR}/bench/gui_cancel.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/scenes/quick.toml 1)
+  set_tests_properties(gui.bench_cancel_smoke PROPERTIES LABELS gui TIMEOUT 300 RESOURCE_LOCK xvfb
+    PASS_REGULAR_EXPRESSION "cancel latency over 1 trials: median [0-9]+ ms" FAIL_REGULAR_EXPRESSION "FAIL")
 endif()

@@ -1547,8 +1547,8 @@ private slots:
             const auto c = connect(panel, &gui::ScenePanel::live_document, this,
                                    [&](std::shared_ptr<gui::PackingDocument> d) { ++stages, last = QString::fromStdString(d->label); });
             QVERIFY(panel->start_run());
-            // After the placement and t more stages, then partway into the next one.
-            QTRY_VERIFY_WITH_TIMEOUT(stages >= 1 + t, 600000);
+            // After the placement and 3t more stages (blow-up steps, then cycles), partway into the next.
+            QTRY_VERIFY_WITH_TIMEOUT(stages >= 1 + 3 * t, 600000);
             QTest::qWait(150 + 233 * (t % 4));
             QVERIFY(panel->running());
             QElapsedTimer timer;

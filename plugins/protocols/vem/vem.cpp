@@ -37,9 +37,11 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // within a fraction of a second at any size. The chunks compute the same bits as one run
 // (Engine::run keeps no state between calls). Returns false when stopped before the end.
 bool run_unless_stopped(Engine& engine, std::int64_t steps, const std::function<bool()>& stop) {
-    // About 2e6 particle-steps per chunk: 0.1-0.3 s at this engine's speed on one core.
+    // About 5e5 particle-steps per chunk: ~15 ms at this engine's speed on one quiet core, ~60 ms
+    // with the core shared five ways (2e6 took 0.15-0.35 s from Cancel to "Cancelled" in the GUI
+    // at load 10 on 2 cores, bench/gui_cancel.sh); a call costs one O(N) refresh, nothing more.
     const auto n = static_cast<std::int64_t>(std::max<std::size_t>(engine.state().size(), 1));
-    const std::int64_t chunk = std::clamp<std::int64_t>(2'000'000 / n, 10, 1000);
+    const std::int64_t chunk = std::clamp<std::int64_t>(500'000 / n, 10, 1000);
     for (std::int64_t done = 0; done < steps; done += chunk) {
         if (stop()) return false;
         engine.run(std::min(chunk, steps - done));
