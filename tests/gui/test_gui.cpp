@@ -1122,6 +1122,10 @@ private slots:
         const QRect in_window = rect_in_window(legend), canvas = rect_in_window(cw->canvas());
         QVERIFY2(QRect(QPoint(0, 0), w->size()).contains(in_window), "the legend is cut at the window's edge");
         QVERIFY2(in_window.top() >= canvas.bottom(), "the legend overlaps the plot");
+        // docs/gui.md's Compare screenshot, at 1024x768.
+        const QString shot = QString(PACKLAB_BINARY_DIR) + "/gui-compare-1024.png";
+        QVERIFY(save_docs_screenshot(w->grab().toImage(), shot));
+        qInfo("wrote %s", qPrintable(shot));
         // The Metrics tab's chart of the result read from disk has the same style.
         QVERIFY(w->open_path(m_dir.filePath("cmp2/a/quick")));
         w->show_tab("Metrics");
