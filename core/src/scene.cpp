@@ -420,6 +420,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
             if (q.species >= ns)
                 throw UserError(fmt::format("{}: particle {} has species {} (0-based) but the scene {} defines only {} "
                                             "species", scene.start_packing, q.id, q.species, path, ns));
+        scene.start.particles = std::vector<PackedParticle>();  // checked; initial_state reads them
     }
 
     const ParamSet box = section("box");

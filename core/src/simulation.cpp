@@ -39,7 +39,12 @@ State initial_state(const Scene& scene) {
     const EngineConfig& e = scene.engine;
     State state;
     if (!scene.start_packing.empty()) {
-        const Packing& p = scene.start;
+        // Read again rather than kept in the scene (Scene::start); the scene's checks of it hold
+        // only if the file is still the one it read.
+        const Packing p = read_packing(scene.start_packing, scene.start_box_edge);
+        if (p.box_edge != scene.start.box_edge)
+            throw UserError(fmt::format("{}: the box changed since the scene {} was read ({} then, {} now)",
+                                        scene.start_packing, scene.path, scene.start.box_edge, p.box_edge));
         const double to_reduced = scene.length_unit / u.length();
         const int ns = static_cast<int>(e.species.size());
         for (const auto& q : p.particles) {

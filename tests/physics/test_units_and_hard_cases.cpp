@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include "engine_fixture.hpp"
+#include "packlab/error.hpp"
+#include "packlab/packing.hpp"
 #include "packlab/scene.hpp"
 #include "packlab/simulation.hpp"
 
@@ -126,4 +128,42 @@ TEST(HardCases, FarOutsideTheBoxIsWrappedExactly) {
     EXPECT_NEAR(e.state().x[0], 0.3, 1e-8);
     EXPECT_NEAR(e.state().y[0], 1.0, 1e-8);
     EXPECT_EQ(e.state().z[0], 0.0);  // exactly on the far face maps to the near one
+}
+
+// A scene with a start packing keeps only the file's box and species names, not its particles
+// (56 B per particle held for the whole run otherwise): initial_state reads the file again. If the
+// file's box changed since the scene was read, the scene's checks no longer hold: refused, naming
+// the file.
+TEST(StartPacking, TheSceneKeepsNoParticlesAndTheStateIsReadFromTheFile) {
+    const auto dir = std::filesystem::temp_directory_path() / ("packlab_start_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    const std::string packing_path = (dir / "start.packing").string();
+    Packing file;
+    file.box_edge = 10.0;
+    file.species_names = {"s"};
+    for (int k = 0; k < 5; ++k) file.particles.push_back({k + 1, 0, 1.0 + 2.0 * k, 2.0, 3.0, 0.5, 0.0});
+    write_packing(packing_path, file);
+    const std::string scene_path = (dir / "scene.toml").string();
+    std::ofstream(scene_path) << "[scene]\nseed = 1\n[[species]]\nname = \"s\"\nradius = 0.5\ndensity = 1\n"
+                              << "normal_stiffness = 1\n[[contact]]\nbetween = [\"s\", \"s\"]\n"
+                              << "[start]\npacking = \"start.packing\"\n";
+    const Scene scene = load_scene(scene_path);
+    EXPECT_TRUE(scene.start.particles.empty());
+    EXPECT_EQ(scene.start.box_edge, 10.0);
+    const State s = initial_state(scene);
+    ASSERT_EQ(s.size(), 5u);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        EXPECT_EQ(s.id[i], static_cast<std::int64_t>(i + 1));
+        EXPECT_DOUBLE_EQ(s.x[i] * scene.units.length(), 1.0 + 2.0 * static_cast<double>(i));
+    }
+    file.box_edge = 12.0;
+    write_packing(packing_path, file);
+    try {
+        (void)initial_state(scene);
+        ADD_FAILURE() << "a start packing whose box changed was accepted";
+    } catch (const UserError& e) {
+        EXPECT_NE(std::string(e.what()).find(packing_path), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("the box changed"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove_all(dir);
 }

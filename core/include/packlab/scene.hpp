@@ -37,7 +37,10 @@ struct Scene {
     double start_box_edge = 0;      // SI, for plain x y z r columns
     double length_unit = 1.0;       // metres per length unit of the start file
     double radius_scale = 1.0;
-    Packing start;                  // the start packing as read (file units), if any
+    // The start packing's box and species names as read (file units), if any. Its particles are
+    // not kept: initial_state reads the file again, so a run does not hold the file's copy of
+    // every particle beside the engine's (56 B per particle, bench/README.md).
+    Packing start;
 
     // The relaxation stage.
     std::int64_t relax_steps = 0;
