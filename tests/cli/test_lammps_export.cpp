@@ -37,7 +37,10 @@ double scalar(const nlohmann::json& results, const char* metric, const char* nam
 TEST(LammpsExport, TheDeckRunsUnderMpiAndImportsAsARunFolderLikePacklabsOwn) {
     const fs::path root = fresh_dir("lammps_export", "deck");
     const fs::path deck = root / "deck";
-    ASSERT_EQ(run_packlab("export lammps " + shell_quote(quick) + " -o " + shell_quote(deck.string()) + " " + small, root),
+    // With the .vtp among the outputs, which the import writes as a run does (docs/lammps.md).
+    ASSERT_EQ(run_packlab("export lammps " + shell_quote(quick) + " -o " + shell_quote(deck.string()) + " " + small +
+                              " --set 'output.formats=[\"native\", \"vtk\"]'",
+                          root),
               0)
         << slurp(root / "stderr.txt");
     const std::string hint = slurp(root / "stdout.txt");
@@ -52,6 +55,9 @@ TEST(LammpsExport, TheDeckRunsUnderMpiAndImportsAsARunFolderLikePacklabsOwn) {
     const fs::path run = root / "run";
     ASSERT_EQ(run_packlab("import lammps " + shell_quote(deck.string()) + " -o " + shell_quote(run.string()), root), 0)
         << slurp(root / "stderr.txt");
+    EXPECT_TRUE(fs::exists(run / "packing.vtp"));
+    EXPECT_NE(slurp(root / "stdout.txt").find("wrote " + (run / "packing.vtp").string()), std::string::npos)
+        << slurp(root / "stdout.txt");
 
     const auto run_json = json_of(run / "run.json");
     EXPECT_EQ(run_json.at("state"), "finished");
