@@ -75,7 +75,8 @@ if(PACKLAB_BUILD_TESTS)
           compare_shows_packings_at_once_named_by_folder compare_chart_has_one_style_a_legend_outside_and_error_bars
           history_chart_marks_stage_kinds_and_draws_one_stage_quietly run_progress_counts_every_stage_and_the_log_shows_cycle_lines
           view3d_colour_bar_on_a_background_and_a_one_species_legend
-          colour_bar_fits_integer_and_single_values plugin_on_the_path_shows_up broken_plugins_keep_the_window screenshot_for_the_readme)
+          colour_bar_fits_integer_and_single_values plugin_on_the_path_shows_up colours_by_a_plugins_per_particle_series
+          broken_plugins_keep_the_window screenshot_for_the_readme)
     add_test(NAME gui.${_case}
       COMMAND ${PACKLAB_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_gui> ${_case})
     set_tests_properties(gui.${_case} PROPERTIES LABELS gui TIMEOUT 300 RESOURCE_LOCK xvfb

@@ -93,7 +93,7 @@ MainWindow::MainWindow(const std::vector<std::string>& plugin_files, QWidget* pa
     bar->addWidget(new QLabel(tr("  colour by "), bar));
     m_color_box = new QComboBox(bar);
     m_color_box->setObjectName("color_by");
-    for (const auto& q : render::particle_quantity_names()) m_color_box->addItem(QString::fromStdString(q));
+    for (const auto& q : render::particle_quantities(Frame{}, {})) m_color_box->addItem(QString::fromStdString(q.name));
     bar->addWidget(m_color_box);
 
     QMenu* file = menuBar()->addMenu(tr("&File"));
@@ -320,7 +320,13 @@ void MainWindow::select_document(int index) {
 }
 
 void MainWindow::set_color_by(const QString& quantity) {
-    const int index = m_color_box->findText(quantity);
+    int index = m_color_box->findText(quantity);
+    // The METRIC or METRIC/SERIES shorthand: the column it stands for among the results.
+    if (const auto doc = current_document(); index < 0 && doc) try {
+            index = m_color_box->findText(QString::fromStdString(
+                render::resolve_particle_quantity(quantity.toStdString(), doc->frame, doc->results)));
+        } catch (const UserError&) {
+        }
     if (index >= 0) m_color_box->setCurrentIndex(index);
 }
 
@@ -332,9 +338,10 @@ void MainWindow::show_tab(const QString& name) {
 void MainWindow::refresh_color_choices() {
     const QString chosen = m_color_box->currentText();
     QStringList items;
-    for (const auto& q : render::particle_quantity_names()) items << QString::fromStdString(q);
     if (const auto doc = current_document())
-        for (const auto& q : doc->per_particle_columns()) items << QString::fromStdString(q);
+        for (const auto& q : doc->color_choices()) items << QString::fromStdString(q);
+    else
+        for (const auto& q : render::particle_quantities(Frame{}, {})) items << QString::fromStdString(q.name);
     QStringList now;
     for (int i = 0; i < m_color_box->count(); ++i) now << m_color_box->itemText(i);
     if (now == items) return;
@@ -353,7 +360,7 @@ void MainWindow::refresh_views(bool keep_camera) {
     render::View3DOptions o;
     try {
         if (quantity != "species") {
-            o.values = doc->values_of(quantity, m_registry);
+            o.values = doc->values_of(quantity);
             o.color_by = doc->quantity_label(quantity);
         }
         m_view3d->show_frame(doc->frame, o, keep_camera);
@@ -398,25 +405,22 @@ void MainWindow::show_pick(long index) {
     const int sp = f.species[i];
     const std::string species = sp < static_cast<int>(f.species_names.size()) ? f.species_names[static_cast<std::size_t>(sp)]
                                                                                : std::to_string(sp + 1);
-    QString cn = "?", cell = "?";
-    try {
-        cn = QString::number(doc->values_of("coordination", m_registry)[i]);
-    } catch (const std::exception& e) {
-        cn = QString("n/a (%1)").arg(e.what());
+    // Whatever the results publish per particle (their per-particle series), by their labels.
+    QString values;
+    for (const auto& q : render::particle_quantities(f, doc->results)) {
+        if (q.name == "species" || q.name == "radius") continue;
+        try {
+            values += QString(", %1 %2").arg(QString::fromStdString(q.label)).arg(doc->values_of(q.name)[i], 0, 'g', 4);
+        } catch (const std::exception& e) {
+            values += QString(", %1 n/a (%2)").arg(QString::fromStdString(q.label), e.what());
+        }
     }
-    try {
-        const double rel = doc->values_of("voronoi", m_registry)[i];
-        const double mean_cell = std::pow(f.box_edge, 3) / static_cast<double>(f.size());
-        cell = QString("%1 m^3 (%2 of the mean)").arg(rel * mean_cell, 0, 'g', 4).arg(rel, 0, 'f', 3);
-    } catch (const std::exception& e) {
-        cell = QString("n/a (%1)").arg(e.what());
-    }
-    const QString info = tr("particle id %1, species %2, radius %3 (%4 r_S), contacts %5, Voronoi cell %6")
+    const QString info = tr("particle id %1, species %2, radius %3 (%4 r_S)%5")
                              .arg(f.id[i])
                              .arg(QString::fromStdString(species))
                              .arg(QString::fromStdString(render::format_length(f.radius[i])))
                              .arg(f.radius[i] / f.reference_radius, 0, 'f', 3)
-                             .arg(cn, cell);
+                             .arg(values);
     m_view3d->set_info(info);
     m_slice->set_info(info);
 }

@@ -15,55 +15,25 @@ namespace fs = std::filesystem;
 
 namespace packlab::gui {
 
-namespace {
-
-// The rows of a per-particle series: first column "id", one row per particle of the frame.
-bool is_per_particle(const ResultSeries& series, const Frame& frame) {
-    return series.columns.size() >= 2 && series.columns.front() == "id" && series.rows.size() == frame.size();
-}
-
-}  // namespace
-
-std::vector<std::string> PackingDocument::per_particle_columns() const {
+std::vector<std::string> PackingDocument::color_choices() const {
     std::vector<std::string> out;
-    for (const Result& r : results)
-        for (const ResultSeries& s : r.series)
-            if (is_per_particle(s, frame))
-                for (std::size_t c = 1; c < s.columns.size(); ++c) out.push_back(r.metric + "/" + s.name + ":" + s.columns[c]);
+    for (const auto& q : render::particle_quantities(frame, results)) out.push_back(q.name);
     return out;
 }
 
 std::string PackingDocument::quantity_label(const std::string& quantity) const {
-    const auto slash = quantity.find('/'), colon = quantity.find(':');
-    if (slash == std::string::npos || colon == std::string::npos) return render::particle_quantity_label(quantity);
-    return quantity.substr(colon + 1) + " (" + quantity.substr(0, slash) + ")";
+    return render::particle_quantity_label(quantity, frame, results);
 }
 
-const std::vector<double>& PackingDocument::values_of(const std::string& quantity, const Registry& registry) {
+const std::vector<double>& PackingDocument::values_of(const std::string& quantity) {
     auto it = values.find(quantity);
     if (it != values.end()) return it->second;
-    const auto slash = quantity.find('/'), colon = quantity.find(':');
-    if (slash == std::string::npos || colon == std::string::npos || colon < slash)
-        return values.emplace(quantity, render::particle_values(frame, quantity, &registry)).first->second;
-    // A column of a per-particle series, matched to the frame by id.
-    const std::string metric = quantity.substr(0, slash), name = quantity.substr(slash + 1, colon - slash - 1),
-                      column = quantity.substr(colon + 1);
-    const Result* r = result(metric);
-    const ResultSeries* series = nullptr;
-    if (r)
-        for (const auto& s : r->series)
-            if (s.name == name && is_per_particle(s, frame)) series = &s;
-    if (!series) throw UserError(fmt::format("colour by {}: {} has no per-particle series '{}'", quantity, label, name));
-    const auto col = std::find(series->columns.begin(), series->columns.end(), column);
-    if (col == series->columns.end() || col == series->columns.begin())
-        throw UserError(fmt::format("colour by {}: the series {}/{} has no column '{}'", quantity, metric, name, column));
-    const auto c = static_cast<std::size_t>(col - series->columns.begin());
-    return values.emplace(quantity, render::per_particle_column(frame, *series, c, "colour by " + quantity)).first->second;
+    return values.emplace(quantity, render::particle_values(frame, quantity, results)).first->second;
 }
 
 void PackingDocument::set_result(Result result) {
     for (auto it = values.begin(); it != values.end();)
-        it = it->first.rfind(result.metric + "/", 0) == 0 ? values.erase(it) : std::next(it);
+        it = it->first == result.metric || it->first.rfind(result.metric + "/", 0) == 0 ? values.erase(it) : std::next(it);
     for (auto& r : results)
         if (r.metric == result.metric) {
             r = std::move(result);

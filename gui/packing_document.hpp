@@ -21,12 +21,14 @@ struct PackingDocument {
     std::optional<Result> history;   // a VEM run folder's history.csv
     std::map<std::string, std::vector<double>> values;  // by quantity (render/particle_values.hpp)
 
-    // The per-particle values of `quantity` (not "species"), computed on first use: one of
-    // render::particle_quantity_names(), or "METRIC/SERIES:COLUMN" of a per-particle series.
-    const std::vector<double>& values_of(const std::string& quantity, const Registry& registry);
-    // "METRIC/SERIES:COLUMN" for every per-particle series of the results: a series whose first
-    // column is "id" with one row per particle (any plugin may report one; docs/plugins.md).
-    std::vector<std::string> per_particle_columns() const;
+    // The per-particle values of `quantity` (not "species"), taken on first use: "radius", or a
+    // column of a per-particle series of the results ("METRIC/SERIES:COLUMN", or the METRIC or
+    // METRIC/SERIES shorthand; render::resolve_particle_quantity).
+    const std::vector<double>& values_of(const std::string& quantity);
+    // What can be coloured by: species, radius, and every column the results' per-particle series
+    // offer (a series whose first column is "id" with one row per particle; any plugin may
+    // report one: docs/plugins.md).
+    std::vector<std::string> color_choices() const;
     // The colour-bar title of a quantity.
     std::string quantity_label(const std::string& quantity) const;
     // Adds or replaces the result of the same metric.

@@ -21,7 +21,9 @@ void add_slab_options(CLI::App* sub, RenderArgs& args) {
     sub->add_option("--at", args.at, "slab centre along the normal, fraction of the box edge in [0, 1] (default 0.5)");
     sub->add_option("--thickness", args.thickness, "slab thickness in particle diameters d_S (default 3)");
     sub->add_option("--color-by", args.color_by,
-                    "species (default), radius, coordination (contact number) or voronoi (cell volume / mean)");
+                    "species (default), radius, or a metric's per-particle series: METRIC (e.g. coordination: contact "
+                    "numbers), METRIC/SERIES or METRIC/SERIES:COLUMN (e.g. voronoi/volumes:nu), the metric computed "
+                    "with its defaults");
     sub->add_option("--style", args.style, "spheres (shaded, default) or disks (cross-sections in the slab)");
     sub->add_option("--colormap", args.colormap, "colour map for a per-particle value: viridis, plasma, coolwarm, gray");
     sub->add_option("--dpi", args.dpi,

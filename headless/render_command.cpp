@@ -17,6 +17,7 @@
 #include <iostream>
 
 #include "offscreen.hpp"
+#include "packlab/analysis.hpp"
 #include "packlab/error.hpp"
 #include "packlab/plugin_loader.hpp"
 #include "packlab/registry.hpp"
@@ -58,6 +59,26 @@ Frame read_frame(const std::string& path, double box) {
     return frame_from_packing(read_packing(path, box));
 }
 
+// What --color-by METRIC[/SERIES[:COLUMN]] colours by: that metric, any loaded plugin's, computed
+// on the frame with its defaults through the metric boundary; its Result says which per-particle
+// series it has. Nothing to compute for species and radius.
+std::vector<Result> color_by_results(const std::string& color_by, const Frame& frame) {
+    if (color_by == "species" || color_by == "radius") return {};
+    const std::string metric = color_by.substr(0, color_by.find('/'));
+    Registry registry;
+    discover_plugins({}, registry);
+    if (!registry.find(ComponentKind::metric, metric)) {
+        std::vector<std::string> loaded;
+        for (const ComponentInfo* c : registry.components())
+            if (c->kind == ComponentKind::metric) loaded.push_back(c->name);
+        throw UserError(fmt::format("--color-by {}: colour by species, radius, or a metric's per-particle series "
+                                    "(METRIC, METRIC/SERIES or METRIC/SERIES:COLUMN); no metric '{}' is loaded "
+                                    "(loaded: {})",
+                                    color_by, metric, loaded.empty() ? std::string("none") : fmt::format("{}", fmt::join(loaded, ", "))));
+    }
+    return {compute_metric(registry, metric, default_metric_requests(registry, {metric}).front().params, frame)};
+}
+
 render::SliceOptions slice_options(const SliceRequest& r, const Frame& frame) {
     render::SliceOptions o;
     o.axis = parse_axis(r.axis);
@@ -75,10 +96,10 @@ render::SliceOptions slice_options(const SliceRequest& r, const Frame& frame) {
     if (r.color_by == "species") {
         o.color_by = "species";
     } else {
-        o.color_by = render::particle_quantity_label(r.color_by);  // refuses unknown names
-        Registry registry;
-        if (r.color_by == "voronoi") discover_plugins({}, registry);
-        o.values = render::particle_values(frame, r.color_by, &registry);
+        const std::vector<Result> results = color_by_results(r.color_by, frame);
+        const std::string quantity = render::resolve_particle_quantity(r.color_by, frame, results);
+        o.color_by = render::particle_quantity_label(quantity, frame, results);
+        o.values = render::particle_values(frame, quantity, results);
     }
     return o;
 }

@@ -74,7 +74,7 @@ void write_vtp(const Packing& packing, const std::string& results_json, const st
     if (!results_json.empty()) {
         for (const Result& result : render::read_results(results_json))
             for (const ResultSeries& series : result.series) {
-                if (series.columns.empty() || series.columns[0] != "id" || series.rows.size() != frame.size()) continue;
+                if (!render::is_per_particle(series, frame)) continue;
                 for (std::size_t c = 1; c < series.columns.size(); ++c) {
                     const std::string name = result.metric + "/" + series.name + ":" + series.columns[c];
                     try {

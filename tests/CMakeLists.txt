@@ -111,7 +111,9 @@ if(TARGET packlab_headless_backend)
   if(TARGET packlab_render)
     packlab_add_headless_test(test_render_cli)
     target_link_libraries(test_render_cli PRIVATE packlab_render ZLIB::ZLIB)
-    add_dependencies(test_render_cli packlab coordination pore_size)
+    add_dependencies(test_render_cli packlab coordination pore_size density_fluctuation packlab_test_plugins)
+    # --color-by a test plugin's per-particle series (tests/plugins/fixtures/metrics.cpp).
+    target_compile_definitions(test_render_cli PRIVATE PACKLAB_TEST_PLUGIN_ROOT="${PACKLAB_TEST_PLUGIN_ROOT}")
     # The rendering module's boundary: readelf/ldd of the binaries and runs of a copy of packlab.
     packlab_add_test(test_render_module render)
     add_dependencies(test_render_module packlab)

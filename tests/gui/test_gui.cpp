@@ -217,6 +217,28 @@ class GuiTest : public QObject {
     std::string m_packing_a, m_packing_b;
 
     // A fresh window, shown and exposed, with `path` open (when given).
+    // Computes `metric` with its defaults in the Metrics tab, as a user does, and waits for it.
+    static void compute_metric_in(MainWindow& w, const char* metric) {
+        auto* m = w.metrics();
+        QVERIFY(m->choose_metric(metric));
+        QVERIFY(m->compute());
+        QTRY_VERIFY_WITH_TIMEOUT(!m->busy(), 30000);
+        QVERIFY(w.current_document()->result(metric));
+    }
+
+    // One species (particles of both kinds as species 0), species 0 grown by 25 % from a
+    // non-overlapping packing: contact numbers from 0 to several, all counted by the coordination
+    // metric (which counts one species), so its contacts series covers every particle.
+    static Packing touching_packing() {
+        Packing p = two_species_packing(300, 300, 11);
+        for (auto& q : p.particles) {
+            if (q.species == 0) q.radius *= 1.25;
+            q.species = 0;
+        }
+        p.species_names = {"S"};
+        return p;
+    }
+
     std::unique_ptr<MainWindow> window_with(const std::string& path = {}, const std::vector<std::string>& plugins = {}) {
         auto w = std::make_unique<MainWindow>(plugins);
         w->resize(1100, 800);
@@ -303,10 +325,20 @@ private slots:
         QTRY_COMPARE(picked.count(), 1);
         const long index = picked.at(0).at(0).value<long>();
         QVERIFY2(index >= 0, "the centre of a 600-particle box view hit nothing");
-        const QString info = w->view3d()->findChild<QLabel*>("pick_info")->text();
+        QString info = w->view3d()->findChild<QLabel*>("pick_info")->text();
         QVERIFY2(info.contains(QString("particle id %1").arg(w->current_document()->frame.id[std::size_t(index)])),
                  qPrintable(info));
-        QVERIFY(info.contains("contacts") && info.contains("Voronoi cell"));
+        // With the voronoi metric computed, the pick shows what its per-particle series has for that
+        // particle, each column by its label.
+        compute_metric_in(*w, "voronoi");
+        w->show_tab("3D");
+        QTest::qWait(50);
+        QTest::mouseClick(canvas, Qt::LeftButton, {}, QPoint(canvas->width() / 2, canvas->height() / 2));
+        QTRY_COMPARE(picked.count(), 2);
+        info = w->view3d()->findChild<QLabel*>("pick_info")->text();
+        const double nu = w->current_document()->values_of("voronoi/volumes:nu")[std::size_t(picked.at(1).at(0).value<long>())];
+        QVERIFY2(info.contains(QString("nu (voronoi) %1").arg(nu, 0, 'g', 4)), qPrintable(info));
+        QVERIFY2(info.contains("volume_m3 (voronoi)"), qPrintable(info));
         QVERIFY(!info.contains("n/a"));
     }
 
@@ -1294,23 +1326,21 @@ private slots:
     // Colour by a per-particle value: the colour bar's map replaces the species colours, and the
     // particles show the map's colours of their own contact numbers.
     void colours_by_coordination() {
-        // Species S grown by 25 % from a non-overlapping packing: contact numbers from 0 to several.
-        Packing p = two_species_packing(300, 300, 11);
-        for (auto& q : p.particles)
-            if (q.species == 0) q.radius *= 1.25;
-        const std::string path = write_packing_file(m_dir, "touching.packing", p);
+        const std::string path = write_packing_file(m_dir, "touching.packing", touching_packing());
         auto w = window_with(path);
+        compute_metric_in(*w, "coordination");
         w->show_tab("3D");
-        w->set_color_by("coordination");
+        w->set_color_by("coordination");  // the metric's per-particle series, by the metric's name
         QTest::qWait(50);
-        QVERIFY(w->current_document()->values.count("coordination"));
-        std::vector<double> cn = w->current_document()->values.at("coordination");
+        QCOMPARE(w->findChild<QComboBox*>("color_by")->currentText(), QString("coordination/contacts:contacts"));
+        QVERIFY(w->current_document()->values.count("coordination/contacts:contacts"));
+        std::vector<double> cn = w->current_document()->values.at("coordination/contacts:contacts");
         QCOMPARE(cn.size(), std::size_t(600));
         std::sort(cn.begin(), cn.end());
         const double lo = cn.front(), hi = cn.back();
         QVERIFY2(hi - lo >= 3, "the test packing should have a spread of contact numbers");
         const QImage img = w->view3d()->canvas()->snapshot();
-        QVERIFY(fraction_like(img, render::palette_color(1)) < 0.001);  // no species orange left
+        QVERIFY(fraction_like(img, render::palette_color(0)) < 0.001);  // no species colour left
         // Left of the colour bar (which holds every colour of the map, view3d.cpp puts it at x >=
         // 0.84 of the width): the colours of the 10th and 90th percentile contact numbers, viridis
         // (the default map) at (z - lo) / (hi - lo), are both drawn on the particles.
@@ -1328,10 +1358,8 @@ private slots:
     // radius coloured by radius gets one colour and one label, its radius, instead of five labels
     // that differ in their last digit.
     void colour_bar_fits_integer_and_single_values() {
-        Packing p = two_species_packing(300, 300, 11);
-        for (auto& q : p.particles)
-            if (q.species == 0) q.radius *= 1.25;
-        auto w = window_with(write_packing_file(m_dir, "touching_bar.packing", p));
+        auto w = window_with(write_packing_file(m_dir, "touching_bar.packing", touching_packing()));
+        compute_metric_in(*w, "coordination");
         w->show_tab("3D");
         w->set_color_by("coordination");
         QTest::qWait(50);
@@ -1343,7 +1371,7 @@ private slots:
                 if (auto* b = vtkScalarBarActor::SafeDownCast(a)) return b;
             return nullptr;
         };
-        const auto& cn = w->current_document()->values.at("coordination");
+        const auto& cn = w->current_document()->values.at("coordination/contacts:contacts");
         const double lo = *std::min_element(cn.begin(), cn.end()), hi = *std::max_element(cn.begin(), cn.end());
         QVERIFY(hi - lo >= 3);
         vtkScalarBarActor* bar = bar_of();
@@ -1390,6 +1418,30 @@ private slots:
         QVERIFY(r);
         // 300 of radius 1 and 300 of 0.7 r_S: mean 0.85 r_S.
         QVERIFY(std::abs(r->scalar("mean_radius")->value - 0.85) < 1e-12);
+    }
+
+    // Colour by a plugin's per-particle series: test_count (tests/plugins/fixtures/metrics.cpp)
+    // reports each particle's r / r_S as radii (id, r_over_rS); once computed, the GUI offers that
+    // column for colouring and in the pick info, as it does the in-tree metrics' (nothing in the
+    // GUI names either).
+    void colours_by_a_plugins_per_particle_series() {
+        auto w = window_with(m_packing_a, {PACKLAB_TEST_PLUGIN_ROOT "/metrics/metrics.packlab.so"});
+        auto* color_by = w->findChild<QComboBox*>("color_by");
+        QCOMPARE(color_by->findText("test_count/radii:r_over_rS"), -1);  // nothing to offer before it is computed
+        compute_metric_in(*w, "test_count");
+        QVERIFY(color_by->findText("test_count/radii:r_over_rS") >= 0);
+        w->show_tab("3D");
+        w->set_color_by("test_count");
+        QTest::qWait(50);
+        QCOMPARE(color_by->currentText(), QString("test_count/radii:r_over_rS"));
+        const Frame& f = w->current_document()->frame;
+        const auto& v = w->current_document()->values.at("test_count/radii:r_over_rS");
+        QCOMPARE(v.size(), f.size());
+        for (std::size_t i = 0; i < f.size(); ++i) QCOMPARE(v[i], f.radius[i] / f.reference_radius);
+        QCOMPARE(QString::fromStdString(w->current_document()->quantity_label("test_count/radii:r_over_rS")),
+                 QString("r_over_rS (test_count)"));
+        const QImage img = w->view3d()->canvas()->snapshot();
+        QVERIFY(fraction_like(img, render::palette_color(1)) < 0.001);  // coloured by values, not species
     }
 
     // `packlab-gui --plugin FILE` (tests/plugins/fixtures/metrics.cpp) with broken files on
@@ -1603,7 +1655,7 @@ private slots:
     // The README's screenshot, made here: a tiny VEM run's porous packing in 3D, coloured by each
     // particle's contact number.
     void screenshot_for_the_readme() {
-        auto w = window_with(tiny_scene(m_dir, "readme", ""));
+        auto w = window_with(tiny_scene(m_dir, "readme", "[[metric]]\nname = \"coordination\"\n"));
         w->scene_panel()->set_output_dir(m_dir.filePath("readme_out"));
         QVERIFY(w->scene_panel()->start_run());
         QTRY_VERIFY_WITH_TIMEOUT(!w->scene_panel()->running(), 120000);

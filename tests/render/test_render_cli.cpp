@@ -716,6 +716,54 @@ TEST(RenderCli, ColourByCoordinationSeparatesTouchingFromIsolatedSpheres) {
     const auto [x3, y3] = pixel_of(rect, img.width, img.height, 7.5, 7.5);
     EXPECT_GT(distance(img.at(x1, y1), img.at(x3, y3)), 60) << "touching and isolated drawn alike";
     EXPECT_EQ(run("render slice " + (dir / "p.packing").string() + " --color-by mood -o " + (dir / "m.png").string(), dir), 2);
-    EXPECT_NE(slurp(dir / "stderr.txt").find("coordination or voronoi"), std::string::npos);
+    const std::string err = slurp(dir / "stderr.txt");
+    EXPECT_NE(err.find("--color-by mood: colour by species, radius, or a metric's per-particle series"), std::string::npos)
+        << err;
+    EXPECT_NE(err.find("no metric 'mood' is loaded (loaded: "), std::string::npos) << err;
     EXPECT_FALSE(fs::exists(dir / "m.png"));
+}
+
+// Colour by whatever a metric publishes per particle, by the metric's name alone: the test plugin's
+// test_count (tests/plugins/fixtures/metrics.cpp, nothing packlab knows by name) reports each
+// particle's r / r_S as the series radii (id, r_over_rS). Two big and two small isolated spheres
+// must then take the two ends of the colour map, as the full name METRIC/SERIES:COLUMN does; a
+// column the series lacks and a metric with no per-particle series are refused, naming them.
+TEST(RenderCli, ColourByAPluginsPerParticleSeries) {
+    const fs::path dir = fresh("colour_by_plugin");
+    packlab::Packing p;
+    p.box_edge = 10.0;
+    p.species_names = {"a"};
+    p.particles = {{1, 0, 2.5, 2.5, 5.0, 0.5, 0.0}, {2, 0, 7.5, 7.5, 5.0, 0.5, 0.0},   // big
+                   {3, 0, 7.5, 2.5, 5.0, 0.3, 0.0}, {4, 0, 2.5, 7.5, 5.0, 0.3, 0.0}};  // small
+    packlab::write_packing((dir / "p.packing").string(), p);
+    const std::string env = std::string("PACKLAB_PLUGIN_PATH=") + PACKLAB_TEST_PLUGIN_ROOT + "/metrics";
+    auto slice = [&](const std::string& color_by, const std::string& png) {
+        return packlab::testing::run_packlab("render slice " + (dir / "p.packing").string() + " --color-by " + color_by +
+                                                 " --style disks --width 300 --height 300 -o " + (dir / png).string(),
+                                             dir, env);
+    };
+    ASSERT_EQ(slice("test_count", "short.png"), 0) << slurp(dir / "stderr.txt");
+    const Image img = read_png(dir / "short.png");
+    // r / r_S is 1.25 (big) and 0.75 (small), the two ends of the default map (viridis): left of
+    // the colour bar (the right quarter of the image) both end colours cover the disks, in
+    // hundreds of pixels each (a disk of the small spheres is ~150 pixels at this size).
+    auto pixels_like = [&](const packlab::render::Rgb& c) {
+        const std::array<int, 3> want = {static_cast<int>(std::lround(255 * c[0])), static_cast<int>(std::lround(255 * c[1])),
+                                         static_cast<int>(std::lround(255 * c[2]))};
+        int count = 0;
+        for (int y = 0; y < img.height; ++y)
+            for (int x = 0; x < img.width * 3 / 4; ++x) count += distance(img.at(x, y), want) < 30;
+        return count;
+    };
+    EXPECT_GT(pixels_like(packlab::render::colormap_color("viridis", 0.0)), 200) << "the small spheres' colour";
+    EXPECT_GT(pixels_like(packlab::render::colormap_color("viridis", 1.0)), 200) << "the big spheres' colour";
+    ASSERT_EQ(slice("test_count/radii:r_over_rS", "full.png"), 0) << slurp(dir / "stderr.txt");
+    EXPECT_EQ(read_png(dir / "full.png").rgb, img.rgb);
+    EXPECT_EQ(slice("test_count/radii:volume", "bad.png"), 2);
+    EXPECT_NE(slurp(dir / "stderr.txt").find("the series test_count/radii has no column 'volume'"), std::string::npos)
+        << slurp(dir / "stderr.txt");
+    EXPECT_EQ(slice("density_fluctuation", "bad.png"), 2);
+    EXPECT_NE(slurp(dir / "stderr.txt").find("the metric density_fluctuation has no per-particle series"),
+              std::string::npos) << slurp(dir / "stderr.txt");
+    EXPECT_FALSE(fs::exists(dir / "bad.png"));
 }

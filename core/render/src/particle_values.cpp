@@ -5,62 +5,112 @@
 #include <algorithm>
 #include <map>
 
-#include "packlab/analysis.hpp"
-#include "packlab/box.hpp"
-#include "packlab/coordination.hpp"
 #include "packlab/error.hpp"
-#include "packlab/state.hpp"
 
 namespace packlab::render {
 
-const std::vector<std::string>& particle_quantity_names() {
-    static const std::vector<std::string> names = {"species", "radius", "coordination", "voronoi"};
-    return names;
+namespace {
+
+struct QuantityName {
+    std::string metric, series, column;  // "" where the name leaves them out
+};
+
+// "METRIC", "METRIC/SERIES" or "METRIC/SERIES:COLUMN".
+QuantityName split(const std::string& quantity) {
+    QuantityName q;
+    const auto slash = quantity.find('/');
+    q.metric = quantity.substr(0, slash);
+    if (slash == std::string::npos) return q;
+    const auto colon = quantity.find(':', slash);
+    q.series = quantity.substr(slash + 1, colon == std::string::npos ? std::string::npos : colon - slash - 1);
+    if (colon != std::string::npos) q.column = quantity.substr(colon + 1);
+    return q;
 }
+
+std::string choices(const Frame& frame, const std::vector<Result>& results) {
+    std::vector<std::string> names;
+    for (const auto& q : particle_quantities(frame, results)) names.push_back(q.name);
+    return fmt::format("{}", fmt::join(names, ", "));
+}
+
+}  // namespace
 
 std::string particle_quantity_label(const std::string& quantity) {
     if (quantity == "species") return "species";
     if (quantity == "radius") return "radius / r_S";
-    if (quantity == "coordination") return "contacts";
-    if (quantity == "voronoi") return "cell volume / mean";
-    throw UserError(fmt::format("colour by '{}': colour by species, radius, coordination or voronoi",
-                                quantity));
+    const QuantityName q = split(quantity);
+    return q.column.empty() ? quantity : q.column + " (" + q.metric + ")";
 }
 
-std::vector<double> contact_numbers(const Frame& frame) {
-    // In units of r_S, as the coordination metric and the VEM stop criterion measure it.
-    State state;
-    const double r_s = frame.reference_radius;
-    for (std::size_t i = 0; i < frame.size(); ++i)
-        state.add(frame.id[i], frame.species[i], frame.x[i] / r_s, frame.y[i] / r_s, frame.z[i] / r_s,
-                  frame.radius[i] / r_s, 1.0);
-    const PeriodicBox box(frame.box_edge / r_s);
-    std::vector<double> values(frame.size(), 0.0);
-    int max_species = 0;
-    for (int sp : frame.species) max_species = std::max(max_species, sp);
-    for (int sp = 0; sp <= max_species; ++sp) {
-        const CoordinationResult c = coordination(state, box, sp, 0.0, 2.0);
-        std::size_t k = 0;
-        for (std::size_t i = 0; i < frame.size(); ++i)
-            if (frame.species[i] == sp) values[i] = static_cast<double>(c.per_particle[k++]);
+bool is_per_particle(const ResultSeries& series, const Frame& frame) {
+    return series.columns.size() >= 2 && series.columns.front() == "id" && series.rows.size() == frame.size();
+}
+
+namespace {
+
+// The columns a per-particle series offers, with their labels: the y columns its plot hints name
+// (the series says what is worth drawing; label: the line's label, else the hints' y_label, else
+// "COLUMN (METRIC)"), or without hints every column but id.
+std::vector<ParticleQuantity> offered_columns(const Result& r, const ResultSeries& s) {
+    std::vector<ParticleQuantity> out;
+    const std::string stem = r.metric + "/" + s.name + ":";
+    if (s.plot.y.empty()) {
+        for (std::size_t c = 1; c < s.columns.size(); ++c)
+            out.push_back({stem + s.columns[c], particle_quantity_label(stem + s.columns[c])});
+        return out;
     }
-    return values;
+    for (const PlotLine& line : s.plot.y) {
+        if (line.column == "id") continue;
+        const std::string label = !line.label.empty()     ? line.label
+                                  : !s.plot.y_label.empty() ? s.plot.y_label
+                                                            : particle_quantity_label(stem + line.column);
+        out.push_back({stem + line.column, label});
+    }
+    return out;
 }
 
-std::vector<double> relative_cell_volumes(const Frame& frame, const Registry& registry) {
-    const Result result =
-        registry.make_metric("voronoi", default_metric_requests(registry, {"voronoi"}).front().params)->compute(frame);
-    const ResultSeries* volumes = nullptr;
-    for (const auto& series : result.series)
-        if (series.name == "volumes") volumes = &series;
-    if (!volumes || volumes->columns.size() < 2 || volumes->rows.empty())
-        throw NumericalError("colour by voronoi: the voronoi metric gave no cell volumes");
-    double sum = 0.0;
-    for (const auto& row : volumes->rows) sum += row[1];
-    const double mean = sum / static_cast<double>(volumes->rows.size());
-    std::vector<double> values = per_particle_column(frame, *volumes, 1, "colour by voronoi");
-    for (double& v : values) v /= mean;
-    return values;
+}  // namespace
+
+std::vector<ParticleQuantity> particle_quantities(const Frame& frame, const std::vector<Result>& results) {
+    std::vector<ParticleQuantity> out = {{"species", "species"}, {"radius", "radius / r_S"}};
+    for (const Result& r : results)
+        for (const ResultSeries& s : r.series)
+            if (is_per_particle(s, frame))
+                for (auto& q : offered_columns(r, s)) out.push_back(std::move(q));
+    return out;
+}
+
+std::string particle_quantity_label(const std::string& quantity, const Frame& frame,
+                                    const std::vector<Result>& results) {
+    for (const auto& q : particle_quantities(frame, results))
+        if (q.name == quantity) return q.label;
+    return particle_quantity_label(quantity);
+}
+
+std::string resolve_particle_quantity(const std::string& quantity, const Frame& frame,
+                                      const std::vector<Result>& results) {
+    if (quantity == "species" || quantity == "radius") return quantity;
+    const QuantityName q = split(quantity);
+    for (const Result& r : results) {
+        if (r.metric != q.metric) continue;
+        for (const ResultSeries& s : r.series) {
+            if (!is_per_particle(s, frame) || (!q.series.empty() && s.name != q.series)) continue;
+            if (q.column.empty()) {
+                const auto offered = offered_columns(r, s);
+                if (!offered.empty()) return offered.front().name;
+                continue;
+            }
+            if (std::find(s.columns.begin() + 1, s.columns.end(), q.column) != s.columns.end()) return quantity;
+            throw UserError(fmt::format("colour by {}: the series {}/{} has no column '{}' (it has: {})", quantity,
+                                        r.metric, s.name, q.column,
+                                        fmt::join(std::vector<std::string>(s.columns.begin() + 1, s.columns.end()), ", ")));
+        }
+        throw UserError(fmt::format("colour by {}: the metric {} has no per-particle series{} (a series whose first "
+                                    "column is id, one row per particle); colour by one of: {}",
+                                    quantity, r.metric, q.series.empty() ? "" : " '" + q.series + "'",
+                                    choices(frame, results)));
+    }
+    throw UserError(fmt::format("colour by '{}': colour by one of: {}", quantity, choices(frame, results)));
 }
 
 std::vector<double> per_particle_column(const Frame& frame, const ResultSeries& series, std::size_t column,
@@ -77,20 +127,26 @@ std::vector<double> per_particle_column(const Frame& frame, const ResultSeries& 
     return values;
 }
 
-std::vector<double> particle_values(const Frame& frame, const std::string& quantity, const Registry* registry) {
-    particle_quantity_label(quantity);  // refuses unknown names
-    if (quantity == "radius") {
+std::vector<double> particle_values(const Frame& frame, const std::string& quantity,
+                                    const std::vector<Result>& results) {
+    const std::string name = resolve_particle_quantity(quantity, frame, results);
+    if (name == "species") throw UserError("colour by species: species are categories, not values");
+    if (name == "radius") {
         std::vector<double> values;
         values.reserve(frame.size());
         for (double r : frame.radius) values.push_back(r / frame.reference_radius);
         return values;
     }
-    if (quantity == "coordination") return contact_numbers(frame);
-    if (quantity == "voronoi") {
-        if (!registry) throw UserError("colour by voronoi: no plugins are loaded");
-        return relative_cell_volumes(frame, *registry);
-    }
-    throw UserError(fmt::format("colour by '{}': species are categories, not values", quantity));
+    const QuantityName q = split(name);
+    for (const Result& r : results)
+        if (r.metric == q.metric)
+            for (const ResultSeries& s : r.series)
+                if (s.name == q.series && is_per_particle(s, frame)) {
+                    const auto c = static_cast<std::size_t>(std::find(s.columns.begin(), s.columns.end(), q.column) -
+                                                            s.columns.begin());
+                    return per_particle_column(frame, s, c, "colour by " + name);
+                }
+    throw UserError(fmt::format("colour by '{}': colour by one of: {}", quantity, choices(frame, results)));  // unreachable
 }
 
 }  // namespace packlab::render

@@ -162,6 +162,23 @@ Result Coordination::compute(const Frame& frame) const {
     dist.plot.y_label = "fraction";
     dist.plot.headline = true;
     r.series.push_back(std::move(dist));
+
+    // Each particle's contact number by id: a per-particle series (first column id), which the
+    // viewers offer for colouring. One row per particle of the species, so it covers the whole
+    // packing when that species is all of it.
+    ResultSeries contacts;
+    contacts.name = "contacts";
+    contacts.columns = {"id", "contacts"};
+    contacts.doc = "contact number of each particle of the species (" + which + "), by particle id";
+    for (std::size_t i = 0, k = 0; i < state.size(); ++i)
+        if (state.species[i] == m_species)
+            contacts.rows.push_back({static_cast<double>(state.id[i]), static_cast<double>(c.per_particle[k++])});
+    contacts.plot.x = "id";
+    contacts.plot.y = {{"contacts", "", /*points*/ true, /*line*/ false, /*right_axis*/ false, ""}};
+    contacts.plot.title = "Contact number per particle";
+    contacts.plot.x_label = "particle id";
+    contacts.plot.y_label = "contacts";
+    r.series.push_back(std::move(contacts));
     return r;
 }
 

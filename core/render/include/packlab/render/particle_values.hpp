@@ -1,37 +1,51 @@
 // Per-particle quantities to colour by and to show for a picked particle: the one implementation
-// both front ends (packlab render, packlab-gui) use.
+// both front ends (packlab render, packlab-gui) and the .vtp writer use. Besides the frame's own
+// species and radius, they are what metric Results publish about themselves: every column of a
+// per-particle series (first column "id", one row per particle; docs/plugins.md). No metric is
+// known here by name: a plugin's per-particle series is offered exactly like a built-in one.
 #pragma once
 #include <string>
 #include <vector>
 
 #include "packlab/metric.hpp"
-#include "packlab/registry.hpp"
 
 namespace packlab::render {
 
-// The quantities a view can colour by: "species", "radius", "coordination", "voronoi".
-const std::vector<std::string>& particle_quantity_names();
+// A series of per-particle data for `frame`: first column "id", at least one other column, and
+// one row per particle.
+bool is_per_particle(const ResultSeries& series, const Frame& frame);
 
-// The colour-bar title of a quantity ("radius / r_S", "contacts", "cell volume / mean").
-// UserError naming the known quantities for any other name.
+struct ParticleQuantity {
+    std::string name;   // "species", "radius", or "METRIC/SERIES:COLUMN"
+    std::string label;  // its colour-bar title: "species", "radius / r_S", "COLUMN (METRIC)"
+};
+
+// "species", "radius", then the columns of every per-particle series of `results`, in their order
+// ("METRIC/SERIES:COLUMN"): the y columns its plot hints name (labelled by the line's label or the
+// hints' y_label), or without hints every column but "id".
+std::vector<ParticleQuantity> particle_quantities(const Frame& frame, const std::vector<Result>& results);
+
+// The full name of `quantity` among `results`: "species", "radius" and "METRIC/SERIES:COLUMN" as
+// they are; a bare "METRIC" is the first column its Result's first per-particle series offers,
+// and "METRIC/SERIES" that series' first. UserError naming the choices for anything else.
+std::string resolve_particle_quantity(const std::string& quantity, const Frame& frame,
+                                      const std::vector<Result>& results);
+
+// The colour-bar title of a resolved quantity: its ParticleQuantity::label among `results`.
+std::string particle_quantity_label(const std::string& quantity, const Frame& frame,
+                                    const std::vector<Result>& results);
+// Without the results: "species", "radius / r_S", "COLUMN (METRIC)".
 std::string particle_quantity_label(const std::string& quantity);
-
-// Contact number of every particle with particles of its own species (strict overlap), frame order:
-// the shared implementation of core/coordination.hpp.
-std::vector<double> contact_numbers(const Frame& frame);
-
-// Voronoi (or radical) cell volume over the mean cell volume, frame order, computed by the
-// registry's "voronoi" metric plugin with its default parameters. UserError when no voronoi
-// plugin is loaded; NumericalError when it gives no cell volumes.
-std::vector<double> relative_cell_volumes(const Frame& frame, const Registry& registry);
 
 // Column `column` of a per-particle series (first column "id", one row per particle) in frame
 // order, matched by id. NumericalError "WHAT: no row for particle id N" when a particle has none.
 std::vector<double> per_particle_column(const Frame& frame, const ResultSeries& series, std::size_t column,
                                         const std::string& what);
 
-// The values of a quantity other than "species" (radius: r / r_S), frame order. `registry` is
-// needed for "voronoi" only (may be null otherwise).
-std::vector<double> particle_values(const Frame& frame, const std::string& quantity, const Registry* registry);
+// The values of a quantity other than "species", frame order: radius (r / r_S), or the column of a
+// per-particle series of `results` (resolve_particle_quantity's names). UserError for species (a
+// category) or a quantity the results do not have.
+std::vector<double> particle_values(const Frame& frame, const std::string& quantity,
+                                    const std::vector<Result>& results);
 
 }  // namespace packlab::render
