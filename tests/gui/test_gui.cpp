@@ -1295,6 +1295,8 @@ private slots:
         vtkTextActor* legend = text_actor("S");
         QVERIFY2(legend, "one species: no legend");
         QVERIFY(legend->GetTextProperty()->GetBackgroundOpacity() > 0.5);
+        compute_metric_in(*w, "coordination");  // colour by its per-particle contacts
+        w->show_tab("3D");
         w->set_color_by("coordination");
         QTest::qWait(50);
         r = w->view3d()->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
