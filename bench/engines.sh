@@ -121,7 +121,7 @@ for n in $sizes; do
             { echo "engines.sh: mpirun -np $r lmp failed, see $run/lmp.out" >&2; exit 1; }
         read -r wall user sys kb < "$work/lammps-$n-np$r.time"
         read -r stages cn pair neigh comm modify other < <(summarise_lammps "$run")
-        printf '%-7s %-8s %-4s %8.1f %8.1f %7.1f %6s %6s  Pair %s, Neigh %s, Comm %s, Modify %s (fixes: damping, adapt), Other %s\n' \
+        printf '%-7s %-8s %-4s %8.1f %8.1f %7.1f %6s %6s  Pair %s, Neigh %s, Comm %s, Modify %s (fixes: nve/sphere, damping addforce), Other %s\n' \
             "$n" lammps "$r" "$wall" "$(awk -v u="$user" -v s="$sys" 'BEGIN {print u + s}')" "$(awk -v k="$kb" 'BEGIN {print k / 1024}')" "$stages" "$cn" "$pair" "$neigh" "$comm" "$modify" "$other"
     done
 done

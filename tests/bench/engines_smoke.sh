@@ -13,7 +13,7 @@ rows="$(echo "$out" | awk '$1 == "400"')"
 # 10 blow-up steps and the 3 capped cycles, on both engines (the deck counts no refinement).
 echo "$rows" | awk '$2 == "packlab" && $3 == 1 && $7 >= 13 && $8 ~ /^[0-9.]+$/ && /to last cycle [0-9.]+: blow-up [0-9.]+, cycles [0-9.]+; refinement [0-9.]+$/ {ok = 1} END {exit !ok}' ||
     fail "no packlab row with its stages, CN and stage split"
-echo "$rows" | awk '$2 == "lammps" && $3 == 1 && $7 == 13 && $8 ~ /^[0-9.]+$/ && /Pair [0-9.]+, Neigh [0-9.]+, Comm [0-9.]+, Modify [0-9.]+ \(fixes: damping, adapt\), Other [0-9.]+$/ {ok = 1} END {exit !ok}' ||
+echo "$rows" | awk '$2 == "lammps" && $3 == 1 && $7 == 13 && $8 ~ /^[0-9.]+$/ && /Pair [0-9.]+, Neigh [0-9.]+, Comm [0-9.]+, Modify [0-9.]+ \(fixes: nve\/sphere, damping addforce\), Other [0-9.]+$/ {ok = 1} END {exit !ok}' ||
     fail "no lammps row with 13 stages, its CN and LAMMPS's breakdown"
 err="$(mktemp)"; trap 'rm -f "$err"' EXIT
 if bash "$src/bench/engines.sh" --build "$build" --bogus 2> "$err"; then fail "an unknown option was accepted"; fi
