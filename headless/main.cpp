@@ -457,9 +457,11 @@ int main(int argc, char** argv) {
         }
 #ifdef PACKLAB_HAVE_RENDER
         if (*convert) return packlab::headless::convert_command(convert_args);
-        if (*render)
+        if (*render) {
+            render_args.plugin_files = plugin_files;
             return packlab::headless::render_module().render_command(packlab::headless::render_subcommand(*render),
                                                                      render_args);
+        }
 #endif
     } catch (const packlab::UserError& e) {
         std::cerr << "packlab: error: " << e.what() << "\n";

@@ -36,6 +36,8 @@ struct RenderArgs {
     std::vector<std::string> with;
     std::vector<std::string> labels;
     bool log_x = false, log_y = false;
+    // packlab's --plugin files: `--color-by METRIC` computes a metric of any plugin a run could load.
+    std::vector<std::string> plugin_files;
 };
 
 // Adds `render` and its subcommands to `app`; returns the `render` subcommand.

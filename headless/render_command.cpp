@@ -62,11 +62,12 @@ Frame read_frame(const std::string& path, double box) {
 // What --color-by METRIC[/SERIES[:COLUMN]] colours by: that metric, any loaded plugin's, computed
 // on the frame with its defaults through the metric boundary; its Result says which per-particle
 // series it has. Nothing to compute for species and radius.
-std::vector<Result> color_by_results(const std::string& color_by, const Frame& frame) {
+std::vector<Result> color_by_results(const std::string& color_by, const std::vector<std::string>& plugin_files,
+                                     const Frame& frame) {
     if (color_by == "species" || color_by == "radius") return {};
     const std::string metric = color_by.substr(0, color_by.find('/'));
     Registry registry;
-    discover_plugins({}, registry);
+    discover_plugins(plugin_files, registry);
     if (!registry.find(ComponentKind::metric, metric)) {
         std::vector<std::string> loaded;
         for (const ComponentInfo* c : registry.components())
@@ -96,7 +97,7 @@ render::SliceOptions slice_options(const SliceRequest& r, const Frame& frame) {
     if (r.color_by == "species") {
         o.color_by = "species";
     } else {
-        const std::vector<Result> results = color_by_results(r.color_by, frame);
+        const std::vector<Result> results = color_by_results(r.color_by, r.plugin_files, frame);
         const std::string quantity = render::resolve_particle_quantity(r.color_by, frame, results);
         o.color_by = render::particle_quantity_label(quantity, frame, results);
         o.values = render::particle_values(frame, quantity, results);
@@ -151,6 +152,7 @@ SliceRequest slab_request(const RenderArgs& a) {
     r.style = a.style;
     r.colormap = a.colormap;
     r.dpi = std::isnan(a.dpi) ? 0.0 : a.dpi;
+    r.plugin_files = a.plugin_files;
     return r;
 }
 

@@ -24,6 +24,7 @@ struct SliceRequest {
     std::string color_by = "species", style = "spheres", colormap = "viridis", title;
     int width = 1024, height = 1024;
     double dpi = 0.0;  // > 0: recorded in the PNG (pHYs)
+    std::vector<std::string> plugin_files;  // --plugin files, loaded before discovery for --color-by
 };
 // Returns the number of drawn disks/spheres (periodic images included). UserError for bad options,
 // an empty slab, an unreadable packing, a bad size or output path; nothing is written then.

@@ -21,7 +21,7 @@
 namespace packlab::headless {
 
 // Raise when the table or any type it passes changes.
-constexpr int render_module_abi = 2;
+constexpr int render_module_abi = 3;
 
 struct RenderModule {
     int abi;                // render_module_abi as the module was built

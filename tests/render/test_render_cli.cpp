@@ -767,3 +767,25 @@ TEST(RenderCli, ColourByAPluginsPerParticleSeries) {
               std::string::npos) << slurp(dir / "stderr.txt");
     EXPECT_FALSE(fs::exists(dir / "bad.png"));
 }
+
+// The same plugin named by packlab's --plugin instead of PACKLAB_PLUGIN_PATH (the run, analyze and
+// the GUI take it so too): render's --color-by loads it before discovery.
+TEST(RenderCli, ColourByAMetricOfAPluginGivenWithPlugin) {
+    const fs::path dir = fresh("colour_by_plugin_flag");
+    packlab::Packing p;
+    p.box_edge = 10.0;
+    p.species_names = {"a"};
+    p.particles = {{1, 0, 2.5, 2.5, 5.0, 0.5, 0.0}, {2, 0, 7.5, 2.5, 5.0, 0.3, 0.0}};
+    packlab::write_packing((dir / "p.packing").string(), p);
+    const std::string plugin = std::string(PACKLAB_TEST_PLUGIN_ROOT) + "/metrics/metrics.packlab.so";
+    const std::string args = "render slice " + (dir / "p.packing").string() +
+                             " --color-by test_count --style disks --width 200 --height 200 -o ";
+    ASSERT_EQ(packlab::testing::run_packlab("--plugin " + plugin + " " + args + (dir / "flag.png").string(), dir), 0)
+        << slurp(dir / "stderr.txt");
+    EXPECT_TRUE(fs::exists(dir / "flag.png"));
+    // Without it the metric is not loaded: refused in one line naming it.
+    EXPECT_EQ(packlab::testing::run_packlab(args + (dir / "none.png").string(), dir), 2);
+    EXPECT_NE(slurp(dir / "stderr.txt").find("no metric 'test_count' is loaded"), std::string::npos)
+        << slurp(dir / "stderr.txt");
+    EXPECT_FALSE(fs::exists(dir / "none.png"));
+}
