@@ -20,6 +20,7 @@ add_library(packlab_gui_lib STATIC
   run_worker.cpp
   scene_panel.cpp
   metrics_panel.cpp
+  document_names.cpp
   compare_view.cpp
   study_folder.cpp
   study_runner.cpp
@@ -54,7 +55,7 @@ if(PACKLAB_BUILD_TESTS)
   target_link_libraries(test_gui PRIVATE packlab_gui_lib Qt5::Test)
   target_compile_definitions(test_gui PRIVATE PACKLAB_BINARY_DIR="${PROJECT_BINARY_DIR}" PACKLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PACKLAB_GUI_TEST_PLUGIN_DIR="${_gui_plugins}" PACKLAB_TEST_PLUGIN_ROOT="${PROJECT_BINARY_DIR}/tests/plugins")
-  add_dependencies(test_gui gui_test_radius_plugin coordination voronoi vem packlab_test_plugins)
+  add_dependencies(test_gui gui_test_radius_plugin coordination voronoi vem packlab_test_plugins packlab)
   # The Study tab's tests run the real packlab study over the quick scene (its four metrics).
   add_executable(test_gui_study "${_gui_tests}/test_gui_study.cpp")
   target_link_libraries(test_gui_study PRIVATE packlab_gui_lib Qt5::Test)
@@ -67,14 +68,17 @@ if(PACKLAB_BUILD_TESTS)
   set_tests_properties(gui.links_no_osmesa PROPERTIES LABELS gui)
   foreach(_case opens_a_packing_in_3d hidden_3d_view_draws_when_shown slice_follows_the_slider picks_a_particle computes_a_metric_with_a_chart
           scene_form_refuses_invalid_values runs_a_tiny_scene_to_the_end runs_a_plain_scene cancel_stops_within_a_second
+          cancel_while_refining_says_what_the_checkpoint_holds gui_run_writes_what_packlab_run_writes
           resumes_a_stopped_run_folder rerun_into_a_finished_folder_closes_its_old_packing every_pane_fits_at_1024x768
           slice_keeps_the_zoom_and_its_scale_bar view3d_fits_the_box_and_outlines_the_pick
           slice_picks_a_particle_like_3d slice_exports_at_a_chosen_size view3d_draws_fewer_spheres_while_dragging
           opens_every_packing_format live_run_keeps_the_users_view closing_during_a_run_stops_it corrupt_file_keeps_the_packing compares_two_packings
-          compares_vem_histories_of_run_folders compares_a_metric_by_name_before_it_has_results exports_the_view_as_png colours_by_coordination
-          compare_shows_packings_at_once_named_by_folder compare_chart_has_one_style_a_legend_outside_and_error_bars
+          compares_vem_histories_of_run_folders compare_marks_each_runs_own_stages
+          compares_a_metric_by_name_before_it_has_results exports_the_view_as_png colours_by_coordination
+          compare_shows_packings_at_once_named_by_folder packing_chooser_names_by_folder
+          compare_chart_has_one_style_a_legend_outside_and_error_bars
           history_chart_marks_stage_kinds_and_draws_one_stage_quietly run_progress_counts_every_stage_and_the_log_shows_cycle_lines
-          view3d_colour_bar_on_a_background_and_a_one_species_legend
+          view3d_colour_bar_on_a_background_and_a_one_species_legend slice_legend_names_one_species
           colour_bar_fits_integer_and_single_values plugin_on_the_path_shows_up colours_by_a_plugins_per_particle_series
           broken_plugins_keep_the_window screenshot_for_the_readme)
     add_test(NAME gui.${_case}

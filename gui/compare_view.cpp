@@ -18,6 +18,7 @@
 #include <set>
 
 #include "chart_widget.hpp"
+#include "document_names.hpp"
 #include "packlab/analysis.hpp"
 #include "packlab/error.hpp"
 #include "packlab/render/chart.hpp"
@@ -27,39 +28,6 @@
 namespace packlab::gui {
 
 namespace fs = std::filesystem;
-
-std::vector<std::string> compare_names(const std::vector<std::shared_ptr<PackingDocument>>& docs) {
-    // Each document's path, innermost part last: the folder for a run folder, else the file.
-    std::vector<std::vector<std::string>> parts(docs.size());
-    std::vector<std::string> suffix(docs.size());
-    for (std::size_t i = 0; i < docs.size(); ++i) {
-        const fs::path p = fs::absolute(fs::path(docs[i]->source)).lexically_normal();
-        for (const auto& part : p)
-            if (!part.empty() && part != "/") parts[i].push_back(part.string());
-        std::error_code ec;
-        const auto open = docs[i]->label.find(" (");
-        if (fs::is_directory(p, ec) && open != std::string::npos) suffix[i] = docs[i]->label.substr(open);
-        if (parts[i].empty()) parts[i].push_back(docs[i]->label);
-    }
-    std::vector<std::size_t> depth(docs.size(), 1);
-    std::vector<std::string> names(docs.size());
-    for (bool changed = true; changed;) {
-        changed = false;
-        std::map<std::string, std::vector<std::size_t>> by_name;
-        for (std::size_t i = 0; i < docs.size(); ++i) {
-            std::string n;
-            const std::size_t d = std::min(depth[i], parts[i].size());
-            for (std::size_t k = parts[i].size() - d; k < parts[i].size(); ++k) n += (n.empty() ? "" : "/") + parts[i][k];
-            names[i] = n + suffix[i];
-            by_name[names[i]].push_back(i);
-        }
-        for (const auto& [name, same] : by_name)
-            if (same.size() > 1)
-                for (std::size_t i : same)
-                    if (depth[i] < parts[i].size()) ++depth[i], changed = true;
-    }
-    return names;
-}
 
 CompareView::CompareView(const Registry& registry, QWidget* parent) : QWidget(parent), m_registry(registry) {
     auto* outer = new QHBoxLayout(this);
@@ -141,14 +109,14 @@ void CompareView::set_documents(const std::vector<std::shared_ptr<PackingDocumen
     std::set<const PackingDocument*> was_listed;
     for (const auto& d : m_docs) was_listed.insert(d.get());
     m_docs = docs;
-    m_names = compare_names(m_docs);
+    m_names = document_names(m_docs);
     m_list->blockSignals(true);
     m_list->clear();
     std::set<std::string> series;
     for (std::size_t i = 0; i < m_docs.size(); ++i) {
         const auto& d = m_docs[i];
         auto* item = new QListWidgetItem(QString::fromStdString(m_names[i]), m_list);
-        item->setToolTip(QString::fromStdString(fs::absolute(fs::path(d->source)).lexically_normal().string()));
+        item->setToolTip(QString::fromStdString(document_path(*d)));
         item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
         const bool is_new = !was_listed.count(d.get());
         item->setCheckState(is_new || was_checked.count(d.get()) ? Qt::Checked : Qt::Unchecked);
@@ -208,6 +176,7 @@ bool CompareView::compare(const QString& metric_series) {
         std::vector<render::Curve> curves;
         render::ChartOptions options;
         int color = 0;
+        std::vector<std::pair<const Result*, int>> histories;  // each run's own stage marks
         for (const auto& d : docs) {
             if (metric == "vem") {
                 // The VEM history of run folders (read from history.csv), not a metric.
@@ -216,6 +185,7 @@ bool CompareView::compare(const QString& metric_series) {
                 if (series.empty()) series = render::headline_series(*d->history);
                 if (curves.empty()) options = render::chart_options_for_series(*d->history, series);
                 for (auto& c : render::curves_for_series(*d->history, series, name_of(d.get()), color)) curves.push_back(std::move(c));
+                histories.emplace_back(&*d->history, color);
                 ++color;
                 continue;
             }
@@ -228,6 +198,7 @@ bool CompareView::compare(const QString& metric_series) {
             for (auto& c : render::curves_for_series(r, series, name_of(d.get()), color)) curves.push_back(std::move(c));
             ++color;
         }
+        render::add_vem_stage_marks(histories, curves, options);
         options.title = fmt::format("{}/{} of {} packings", metric, series, docs.size());
         m_chart->show_curves(curves, options);
         m_message->setText(tr("%1 packings compared.").arg(docs.size()));

@@ -1,6 +1,6 @@
 // Two or more packings side by side (Fig. 1 to 4 of the paper): their slices in one row of panels
 // with the same slab, drawn as soon as packings are open and ticked, and one metric series of each
-// overlaid in one chart, a colour per packing. Packings are named by their folders (compare_names).
+// overlaid in one chart, a colour per packing. Packings are named by their folders (document_names).
 #pragma once
 #include <QWidget>
 #include <memory>
@@ -50,7 +50,7 @@ private:
 
     const Registry& m_registry;
     std::vector<std::shared_ptr<PackingDocument>> m_docs;
-    std::vector<std::string> m_names;  // compare_names(m_docs)
+    std::vector<std::string> m_names;  // document_names(m_docs)
     bool m_panels_stale = true;
     render::SliceOptions m_slice;
     QListWidget* m_list;
@@ -59,10 +59,5 @@ private:
     VtkCanvas* m_panels;
     ChartWidget* m_chart;
 };
-
-// The names packings go by in Compare (list, panel titles, legend): a run folder's name (for a
-// running scene's snapshots too, with the label's "(cycle 3)"), else the file's name; where names
-// coincide, the parent folders are put in front until they differ ("a/quick", "b/quick").
-std::vector<std::string> compare_names(const std::vector<std::shared_ptr<PackingDocument>>& docs);
 
 }  // namespace packlab::gui

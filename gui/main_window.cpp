@@ -22,6 +22,7 @@
 
 #include "chart_widget.hpp"
 #include "compare_view.hpp"
+#include "document_names.hpp"
 #include "metrics_panel.hpp"
 #include "packlab/error.hpp"
 #include "packlab/plugin_loader.hpp"
@@ -268,6 +269,7 @@ void MainWindow::close_documents_from(const QString& dir) {
         closed = true;
     }
     if (!closed) return;
+    name_documents();
     m_compare->set_documents(m_docs);
     if (m_docs.empty()) {
         // The views point into the closed documents' frames: empty them.
@@ -283,6 +285,16 @@ void MainWindow::close_documents_from(const QString& dir) {
     refresh_views(false);
 }
 
+void MainWindow::name_documents() {
+    // By folder, as Compare names them (three runs of the quick scene are not "quick" three times).
+    const std::vector<std::string> names = document_names(m_docs);
+    for (std::size_t i = 0; i < m_docs.size(); ++i) {
+        const int item = static_cast<int>(i);
+        m_doc_box->setItemText(item, QString::fromStdString(names[i]));
+        m_doc_box->setItemData(item, QString::fromStdString(document_path(*m_docs[i])), Qt::ToolTipRole);
+    }
+}
+
 void MainWindow::add_document(std::shared_ptr<PackingDocument> doc, bool replace_live) {
     int index = -1;
     if (replace_live && m_live) {
@@ -291,19 +303,19 @@ void MainWindow::add_document(std::shared_ptr<PackingDocument> doc, bool replace
     }
     if (index >= 0) {
         m_docs[static_cast<std::size_t>(index)] = doc;
-        m_doc_box->setItemText(index, QString::fromStdString(doc->label));
         if (m_current != index) {
             // The user is looking at another packing: update the live one in the list only.
             m_live = doc;
+            name_documents();
             m_compare->set_documents(m_docs);
             return;
         }
     } else {
         m_docs.push_back(doc);
         index = static_cast<int>(m_docs.size()) - 1;
-        m_doc_box->addItem(QString::fromStdString(doc->label));
+        m_doc_box->addItem(QString());
     }
-    m_doc_box->setItemData(index, QString::fromStdString(doc->source), Qt::ToolTipRole);
+    name_documents();
     if (replace_live) m_live = doc;
     // A live update keeps the user's camera; a new packing gets the default view.
     const bool keep_camera = replace_live && m_current == index;

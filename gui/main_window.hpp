@@ -63,6 +63,8 @@ protected:
 
 private:
     void add_document(std::shared_ptr<PackingDocument> doc, bool replace_live);
+    // The packing chooser's entries named by folder, the full path as tooltip (document_names).
+    void name_documents();
     void select_document(int index);
     // Closes the packings opened from run folder `dir` (or from a file in it): a new run replaced it.
     void close_documents_from(const QString& dir);

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "packlab/error.hpp"
+#include "packlab/render/vtp_file.hpp"
 #include "packlab/scene.hpp"
 
 Q_DECLARE_METATYPE(std::shared_ptr<const packlab::StageSnapshot>)
@@ -48,6 +49,21 @@ void RunWorker::run() {
         };
         auto outcome = std::make_shared<SceneRunOutcome>(
             run_scene(scene, m_registry, m_request.scene_path, m_request.overrides, m_request.out_dir, m_request.mode, hooks));
+        if (!outcome->interrupted && !outcome->already_finished) {
+            // The scene's "vtk" output, as packlab run writes it (the same function): the run's
+            // files are the same whichever front end ran it. A failure leaves the others complete.
+            try {
+                const std::string vtp = render::write_run_vtp(scene, outcome->packing, m_request.out_dir);
+                if (!vtp.empty()) log << "wrote " << vtp << "\n";
+            } catch (const std::exception& e) {
+                const std::string why = fmt::format("[output] formats \"vtk\": {} was not written: {}; the run's other "
+                                                    "outputs in {} are complete", vtk_output_path(scene, m_request.out_dir),
+                                                    e.what(), m_request.out_dir);
+                log << "error: " << why << "\n";
+                flush_log();
+                emit output_problem(QString::fromStdString(why));
+            }
+        }
         flush_log();
         emit finished(outcome);
     } catch (const std::exception& e) {

@@ -34,6 +34,8 @@ signals:
     void progress(double fraction, QString what);
     void log_text(QString text);
     void finished(std::shared_ptr<const packlab::SceneRunOutcome> outcome);
+    // An output the run could not write after its end (the scene's .vtp), before finished().
+    void output_problem(QString message);
     void failed(QString message);
 
 private:

@@ -233,8 +233,9 @@ void ScenePanel::show_unfinished_run(const std::string& dir, const FolderContent
         state = found.stale ? tr("<b>Stopped</b>: this run ended before its end without saying so (run.json says "
                                  "running, but no process holds the folder).")
                             : tr("<b>Stopped</b>%1: this run was stopped before its end.").arg(where);
-        state += tr(" Its checkpoint holds the last finished stage; <b>Resume</b> continues it from there, as "
-                    "<tt>packlab run --resume %1</tt> does.")
+        state += (found.kept.empty() ? tr(" Its checkpoint holds the last finished stage")
+                                     : tr(" Its checkpoint holds %1").arg(QString::fromStdString(found.kept).toHtmlEscaped())) +
+                 tr("; <b>Resume</b> continues it from there, as <tt>packlab run --resume %1</tt> does.")
                      .arg(QString::fromStdString(dir).toHtmlEscaped());
         resumable = true;
     } else if (found.state == "running") {
@@ -343,6 +344,8 @@ bool ScenePanel::launch(const RunRequest& request) {
         m_thread = nullptr;
         set_running(false);
     };
+    m_output_problem.clear();
+    connect(worker, &RunWorker::output_problem, this, [this](const QString& message) { m_output_problem = message; });
     connect(worker, &RunWorker::finished, this, [this, done](const std::shared_ptr<const SceneRunOutcome>& outcome) {
         done();
         refresh_history();
@@ -353,9 +356,15 @@ bool ScenePanel::launch(const RunRequest& request) {
             return;
         }
         if (outcome->interrupted) {
-            const QString msg = tr("Cancelled. Kept: the last finished stage (%1). Resume continues it "
-                                   "(as packlab run --resume %2).")
-                                    .arg(m_last_stage.isEmpty() ? tr("none") : m_last_stage, QString::fromStdString(m_run_dir));
+            // What is kept is what the checkpoint holds, as the protocol that wrote it says
+            // (outcome->kept, also run.json's "kept"), not the last stage shown: the VEM shows its
+            // refinement trials but checkpoints none of them.
+            const QString kept = QString::fromStdString(outcome->kept);
+            QString msg = kept.isEmpty() ? tr("Cancelled. Kept: the checkpoint (the protocol does not say of which stage).")
+                                         : tr("Cancelled. Kept: %1 (the checkpoint).").arg(kept);
+            if (!kept.isEmpty() && !m_last_stage.isEmpty() && m_last_stage != kept)
+                msg += tr(" The view shows %1, which is not kept.").arg(m_last_stage);
+            msg += tr(" Resume continues after it (as packlab run --resume %1).").arg(QString::fromStdString(m_run_dir));
             m_status->setText(msg);
             offer_resume(m_run_dir);
             emit run_stopped(true, msg);
@@ -367,7 +376,9 @@ bool ScenePanel::launch(const RunRequest& request) {
             doc->results = outcome->results;
             if (fs::is_regular_file(fs::path(m_run_dir) / "history.csv"))
                 doc->history = render::read_vem_history((fs::path(m_run_dir) / "history.csv").string());
-            m_status->setText(tr("Finished: outputs in %1").arg(QString::fromStdString(m_run_dir)));
+            m_status->setText(m_output_problem.isEmpty()
+                                  ? tr("Finished: outputs in %1").arg(QString::fromStdString(m_run_dir))
+                                  : tr("Finished, but %1").arg(m_output_problem));
             emit run_finished(doc);
         } catch (const std::exception& e) {
             m_status->setText(QString::fromStdString(e.what()));

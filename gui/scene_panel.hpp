@@ -108,6 +108,7 @@ private:
     std::string m_run_dir;
     std::string m_resumable_dir;
     QString m_last_stage;
+    QString m_output_problem;  // an output the finished run could not write (RunWorker::output_problem)
 };
 
 }  // namespace packlab::gui

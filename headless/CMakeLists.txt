@@ -42,7 +42,7 @@ file(RELATIVE_PATH _packlab_module_from_bindir "${CMAKE_INSTALL_PREFIX}/${CMAKE_
 if(TARGET packlab_render)
   find_package(nlohmann_json REQUIRED)
   add_library(packlab_render_module MODULE
-    render_module_entry.cpp render_command.cpp report.cpp study_figures.cpp study_report.cpp vtp_output.cpp)
+    render_module_entry.cpp render_command.cpp report.cpp study_figures.cpp study_report.cpp)
   # The shim by file name first: as a target CMake would order it after the static backend.
   target_link_libraries(packlab_render_module PRIVATE
     "-Wl,--no-as-needed" "$<TARGET_FILE:packlab_glx_shim>" ${PACKLAB_OSMESA_LIBRARY}

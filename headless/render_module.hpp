@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "packlab/scene.hpp"
 #include "render_args.hpp"
 #include "report.hpp"
 #include "study_figures.hpp"
@@ -21,7 +22,7 @@
 namespace packlab::headless {
 
 // Raise when the table or any type it passes changes.
-constexpr int render_module_abi = 3;
+constexpr int render_module_abi = 4;  // 4: write_run_vtp
 
 struct RenderModule {
     int abi;                // render_module_abi as the module was built
@@ -33,6 +34,7 @@ struct RenderModule {
                                                            std::ostream& log);
     std::string (*write_study_report)(const StudyReportInput& input);
     void (*write_vtp)(const Packing& packing, const std::string& results_json, const std::string& vtp_path);
+    std::string (*write_run_vtp)(const Scene& scene, const Packing& packing, const std::string& out_dir);
 };
 
 // The module's file name, and its one exported symbol (returns the table).

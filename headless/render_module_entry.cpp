@@ -3,7 +3,7 @@
 #include "packlab/plugin.hpp"  // PACKLAB_BUILD_TAG
 #include "render_command.hpp"
 #include "render_module.hpp"
-#include "vtp_output.hpp"
+#include "packlab/render/vtp_file.hpp"
 
 extern "C" __attribute__((visibility("default"))) const packlab::headless::RenderModule* packlab_render_module() {
     namespace h = packlab::headless;
@@ -11,7 +11,7 @@ extern "C" __attribute__((visibility("default"))) const packlab::headless::Rende
         h::render_module_abi,     PACKLAB_BUILD_TAG " packlab " PACKLAB_RENDER_MODULE_VERSION,
         &h::render_command,       &h::write_run_report,
         &h::write_study_figures,  &h::write_study_report,
-        &h::write_vtp,
+        &packlab::render::write_vtp, &packlab::render::write_run_vtp,
     };
     return &table;
 }

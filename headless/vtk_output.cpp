@@ -18,14 +18,11 @@ namespace packlab::headless {
 int write_vtk_output(const Scene& scene, const Packing& packing, const std::string& out_dir) {
     const std::string vtp = vtk_output_path(scene, out_dir);
     if (vtp.empty()) return 0;
-    const fs::path results = fs::path(out_dir) / "results.json";
-    std::error_code ec;
-    const std::string results_json = !scene.metrics.empty() && fs::is_regular_file(results, ec) ? results.string() : "";
     int code = 0;
     std::string why;
     try {
 #ifdef PACKLAB_HAVE_RENDER
-        render_module().write_vtp(packing, results_json, vtp);
+        render_module().write_run_vtp(scene, packing, out_dir);  // the one implementation (packlab-gui's too)
         std::cout << "wrote " << vtp << "\n";
         return 0;
 #else

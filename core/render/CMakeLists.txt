@@ -2,7 +2,7 @@
 # and the results reader. No OSMesa, no Qt, no window system: callers supply the render window
 # (headless/: OSMesa + vtkGenericOpenGLRenderWindow; gui/: QVTKOpenGLNativeWidget).
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel CommonColor FiltersSources IOImage
+  CommonCore CommonDataModel CommonColor FiltersSources IOImage IOXML
   RenderingCore RenderingOpenGL2 RenderingAnnotation RenderingFreeType
   RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D)
 find_package(nlohmann_json REQUIRED)
@@ -16,6 +16,7 @@ add_library(packlab_render STATIC
   src/study_charts.cpp
   src/results_reader.cpp
   src/particle_values.cpp
+  src/vtp_file.cpp
 )
 set_target_properties(packlab_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(packlab_render PUBLIC
@@ -25,7 +26,7 @@ target_link_libraries(packlab_render
     VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
     VTK::RenderingAnnotation VTK::RenderingFreeType VTK::RenderingContext2D
     VTK::RenderingContextOpenGL2 VTK::ChartsCore VTK::ViewsContext2D
-  PRIVATE VTK::CommonColor VTK::FiltersSources VTK::IOImage nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  PRIVATE VTK::CommonColor VTK::FiltersSources VTK::IOImage VTK::IOXML nlohmann_json::nlohmann_json ZLIB::ZLIB)
 # Object factories (OpenGL2 overrides of vtkRenderer, vtkActor, ...; FreeType text; context 2D)
 # are registered by every translation unit here that includes a module header.
 vtk_module_autoinit(TARGETS packlab_render MODULES

@@ -122,6 +122,7 @@ FolderContents inspect(const fs::path& dir, bool probe_lock) {
     const auto run = read_run_json(dir);
     if (run.contains("state") && run["state"].is_string()) c.state = run["state"].get<std::string>();
     if (run.contains("stage") && run["stage"].is_string()) c.stage = run["stage"].get<std::string>();
+    if (run.contains("kept") && run["kept"].is_string()) c.kept = run["kept"].get<std::string>();
     c.stale = probe_lock && c.state == "running" && !lock_is_held(dir);
     return c;
 }
@@ -265,13 +266,16 @@ bool RunFolder::discard() const {
     return true;
 }
 
-void RunFolder::set_state(const std::string& state, const std::string& stage, const std::string& error) const {
+void RunFolder::set_state(const std::string& state, const std::string& stage, const std::string& error,
+                          const std::string& kept) const {
     auto j = read_run_json(m_dir);
     j["state"] = state;
     if (stage.empty()) j.erase("stage");
     else j["stage"] = stage;
     if (error.empty()) j.erase("error");
     else j["error"] = error;
+    if (kept.empty()) j.erase("kept");
+    else j["kept"] = kept;
     write_file_atomically((fs::path(m_dir) / run_json_file).string(), j.dump(2) + "\n");
 }
 

@@ -71,10 +71,11 @@ void at_protocol_boundary(const Scene& scene, const Registry& registry, Call&& c
     }
 }
 
-// Runs the protocol, or imports another engine's run of it; returns false when it stopped on request.
+// Runs the protocol, or imports another engine's run of it; returns false when it stopped on
+// request, with `kept` what the protocol says its checkpoint holds (ProtocolContext::kept).
 bool run_protocol(const Scene& scene, const Registry& registry, const std::string& scene_path,
                   const std::vector<std::string>& overrides, const RunFolder& folder, bool resume,
-                  const SceneRunHooks& hooks, Packing& result, const ImportSource* import) {
+                  const SceneRunHooks& hooks, Packing& result, const ImportSource* import, std::string& kept) {
     const std::string& out_dir = folder.dir();
     std::unique_ptr<Protocol> protocol = registry.make_protocol(scene.protocol_name);
     if (!resume) {
@@ -98,7 +99,10 @@ bool run_protocol(const Scene& scene, const Registry& registry, const std::strin
         else
             protocol->run(ctx);
     });
-    if (ctx.interrupted) return false;
+    if (ctx.interrupted) {
+        kept = ctx.kept;
+        return false;
+    }
     result = std::move(ctx.result);
     return true;
 }
@@ -154,7 +158,7 @@ SceneRunOutcome run_stages(const Scene& scene, const Registry& registry, const s
         throw UserError(fmt::format("--resume: scene {} runs no [protocol]; only protocol runs can be resumed",
                                     scene_path));
     auto stopped = [&](const char* stage) {
-        folder.set_state("stopped", stage);
+        folder.set_state("stopped", stage, "", outcome.kept);
         outcome.interrupted = true;
         return outcome;
     };
@@ -186,7 +190,8 @@ SceneRunOutcome run_stages(const Scene& scene, const Registry& registry, const s
         } else {
             folder.set_state("running", stage);
             try {
-                if (!run_protocol(scene, registry, scene_path, overrides, folder, resume, hooks, outcome.packing, import))
+                if (!run_protocol(scene, registry, scene_path, overrides, folder, resume, hooks, outcome.packing, import,
+                                  outcome.kept))
                     return stopped("protocol");
             } catch (const UserError&) {
                 // Bad parameters are refused before the protocol writes anything: leave no trace either.
@@ -202,6 +207,7 @@ SceneRunOutcome run_stages(const Scene& scene, const Registry& registry, const s
         for (const auto& request : scene.metrics) {
             if (hooks.stop_requested && hooks.stop_requested->load()) {
                 *hooks.log << "stopped on request before the metrics were done; the packing is complete\n";
+                outcome.kept = "the packing";
                 return stopped("metrics");
             }
             auto one = run_metrics(registry, outcome.packing, {request});

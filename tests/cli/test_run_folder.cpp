@@ -135,6 +135,17 @@ TEST(RunFolder, ResumeAloneAfterAStopInEveryStageEqualsAnUninterruptedRun) {
                           std::string::npos)
                     << slurp(dir / "stderr.txt");
                 EXPECT_EQ(state_of(out), "stopped");
+                if (stop.name == "sigint_refine") {
+                    // The refinement's trials are never checkpointed (plugins/protocols/vem/README.md):
+                    // run.json says the checkpoint holds the cycle before the one that reached the
+                    // target, the cycle row just before the first refine row of history.csv.
+                    std::smatch m;
+                    const std::string history = slurp(out / "history.csv");
+                    ASSERT_TRUE(std::regex_search(history, m, std::regex("\ncycle,([0-9]+),[^\n]*\nrefine,1,"))) << history;
+                    const std::string kept = "cycle " + std::to_string(std::stoi(m[1].str()) - 1);
+                    EXPECT_NE(slurp(out / "run.json").find("\"kept\": \"" + kept + "\""), std::string::npos)
+                        << kept << "\n" << slurp(out / "run.json");
+                }
             }
         }
         ASSERT_TRUE(fs::exists(out / "checkpoint.bin"));
@@ -193,6 +204,7 @@ TEST(RunFolder, AStopDuringTheMetricsKeepsThePackingAndResumeFinishesThem) {
     }
     EXPECT_EQ(state_of(out), "stopped");
     EXPECT_NE(slurp(out / "run.json").find("\"stage\": \"metrics\""), std::string::npos) << slurp(out / "run.json");
+    EXPECT_NE(slurp(out / "run.json").find("\"kept\": \"the packing\""), std::string::npos) << slurp(out / "run.json");
     EXPECT_NE(slurp(out / "run.json").find("\"target_reached\": true"), std::string::npos);  // the protocol's result kept
     EXPECT_FALSE(fs::exists(out / "results.json"));
     EXPECT_EQ(slurp(out / "packing.packing"), slurp(root / "whole" / "packing.packing"));

@@ -17,6 +17,7 @@
 #include <QMessageBox>
 #include <QMouseEvent>
 #include <QPlainTextEdit>
+#include <QProcess>
 #include <QProgressBar>
 #include <QScrollArea>
 #include <QPushButton>
@@ -38,6 +39,7 @@
 #include <vtkObjectFactory.h>
 #include <vtkOutputWindow.h>
 #include <vtkPlotLine.h>
+#include <vtkTable.h>
 #include <vtkStringArray.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
@@ -54,6 +56,8 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <tuple>
 
 #include "chart_widget.hpp"
@@ -466,6 +470,91 @@ private slots:
                  qPrintable(rows.last() + " vs " + stage));
         QVERIFY(QFile::exists(out + "/checkpoint.bin"));
         QVERIFY(!QFile::exists(out + "/packing.packing"));
+    }
+
+    // Cancel while the VEM refines its last cycle: the refinement's trials are shown but never
+    // checkpointed (plugins/protocols/vem/README.md: a resumed run repeats the cycle that reached
+    // the target and its refinement), so what is kept is the cycle before it. The status line and
+    // run.json say so, not "refine 1"; Resume's first stage is that cycle again, which proves it.
+    void cancel_while_refining_says_what_the_checkpoint_holds() {
+        // 20000 steps per trial: the Cancel at the first trial's snapshot lands in the second.
+        auto w = window_with(tiny_scene(m_dir, "refining", "cn_tolerance = 0.01\nrefine_bisections = 6\n", 20000));
+        auto* panel = w->scene_panel();
+        const QString out = m_dir.filePath("refining_out");
+        panel->set_output_dir(out);
+        QStringList stages;
+        connect(panel, &gui::ScenePanel::live_document, panel, [&stages, panel](std::shared_ptr<gui::PackingDocument> d) {
+            const QString label = QString::fromStdString(d->label);
+            stages << label.mid(label.indexOf('(') + 1).chopped(1);
+            if (stages.last() == "refine 1") panel->cancel_run();
+        });
+        QVERIFY(panel->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 180000);
+        QVERIFY2(stages.contains("refine 1"), qPrintable("the scene did not refine: " + stages.join(", ")));
+        QCOMPARE(stages.last(), QString("refine 1"));
+        // The cycle that reached the target is the one before the refinement; the checkpoint
+        // holds the cycle before that (cycle 1 reaching it would leave the last blow-up step).
+        const int reached = stages.at(stages.indexOf("refine 1") - 1).section(' ', 1, 1).toInt();
+        QVERIFY2(reached > 1, qPrintable(stages.join(", ")));
+        const QString kept = QString("cycle %1").arg(reached - 1);
+        const QString status = panel->findChild<QLabel*>("run_status")->text();
+        QVERIFY2(status.contains("Kept: " + kept + " (the checkpoint)") && !status.contains("Kept: refine"),
+                 qPrintable(status + " / expected " + kept));
+        QVERIFY2(status.contains("The view shows refine 1, which is not kept"), qPrintable(status));
+        QFile run_json(out + "/run.json");
+        QVERIFY(run_json.open(QIODevice::ReadOnly));
+        const QString run = run_json.readAll();
+        QVERIFY2(run.contains("\"kept\": \"" + kept + "\""), qPrintable(run));
+        // Resume (offered at once) runs the cycle after the kept one first.
+        stages.clear();
+        disconnect(panel, &gui::ScenePanel::live_document, panel, nullptr);
+        connect(panel, &gui::ScenePanel::live_document, panel, [&stages](std::shared_ptr<gui::PackingDocument> d) {
+            const QString label = QString::fromStdString(d->label);
+            stages << label.mid(label.indexOf('(') + 1).chopped(1);
+        });
+        auto* resume = panel->findChild<QPushButton*>("resume_button");
+        QVERIFY(resume->isVisible() && resume->isEnabled());
+        QTest::mouseClick(resume, Qt::LeftButton);
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 180000);
+        QVERIFY(!stages.isEmpty());
+        QCOMPARE(stages.front(), QString("cycle %1").arg(reached));
+    }
+
+    // A run started here writes the files `packlab run --no-report` writes of the same scene (the
+    // report is the documented difference), [output] formats "vtk" among them: NAME.vtp, which the
+    // GUI's runs left out. The packing and the .vtp are the same bytes (the engine is
+    // bit-identical for any thread count, README; both call render::write_run_vtp).
+    void gui_run_writes_what_packlab_run_writes() {
+        const std::string scene = tiny_scene(m_dir, "formats", "[output]\nformats = [\"native\", \"vtk\"]\n");
+        auto w = window_with(scene);
+        auto* panel = w->scene_panel();
+        const QString gui_out = m_dir.filePath("formats_gui");
+        panel->set_output_dir(gui_out);
+        QVERIFY(panel->start_run());
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 180000);
+        const QString status = panel->findChild<QLabel*>("run_status")->text();
+        QVERIFY2(status.startsWith("Finished: outputs in"), qPrintable(status));
+        const QString cli_out = m_dir.filePath("formats_cli");
+        QProcess cli;
+        cli.setProcessChannelMode(QProcess::MergedChannels);
+        cli.start(PACKLAB_BINARY_DIR "/headless/packlab",
+                  {"run", QString::fromStdString(scene), "-o", cli_out, "--no-report"});
+        QVERIFY(cli.waitForFinished(180000));
+        QVERIFY2(cli.exitStatus() == QProcess::NormalExit && cli.exitCode() == 0, cli.readAll().constData());
+        const auto names = [](const QString& dir) {
+            QStringList n = QDir(dir).entryList(QDir::Files | QDir::Hidden);
+            n.sort();
+            return n;
+        };
+        QCOMPARE(names(gui_out), names(cli_out));
+        QVERIFY2(names(gui_out).contains("packing.vtp"), qPrintable(names(gui_out).join(", ")));
+        for (const char* same : {"packing.packing", "packing.vtp"}) {
+            QFile a(gui_out + "/" + same), b(cli_out + "/" + same);
+            QVERIFY(a.open(QIODevice::ReadOnly) && b.open(QIODevice::ReadOnly));
+            QVERIFY2(a.readAll() == b.readAll(), same);
+        }
+        const QString log = panel->findChild<QPlainTextEdit*>("run_log")->toPlainText();
+        QVERIFY2(log.contains("wrote " + gui_out + "/packing.vtp"), qPrintable(log.right(600)));
     }
 
     // A run cancelled before its end leaves a stopped run folder (run.json "stopped", history.csv
@@ -1065,6 +1154,60 @@ private slots:
         QVERIFY2(fraction_like(chart, render::palette_color(1)) > 0.0003, "second run's history missing");
     }
 
+    // Compare overlays VEM histories of different stage counts with each run's own stage marks:
+    // run a has 2 blow-up steps, 3 cycles and a refinement, run b 4 blow-up steps and 6 cycles, so
+    // a's cycles begin at stage 2 and b's at stage 4 (x counts stages from 0, read_vem_history).
+    // The ticks name both (the first history's alone named b's stage 4 "cycle 3"), and each run
+    // has a dotted vertical line in its colour where each of its kinds begins.
+    void compare_marks_each_runs_own_stages() {
+        const Packing p = two_species_packing(100, 0, 37);
+        const char* header = "stage,index,void_radius_rS,cn,max_overlap\n";
+        QDir(m_dir.path()).mkpath("stages_a");
+        QDir(m_dir.path()).mkpath("stages_b");
+        write_packing(m_dir.filePath("stages_a/packing.packing").toStdString(), p);
+        write_packing(m_dir.filePath("stages_b/packing.packing").toStdString(), p);
+        std::ofstream(m_dir.filePath("stages_a/history.csv").toStdString())
+            << header << "blowup,1,0.1,0.5,0.01\nblowup,2,0.1,0.9,0.01\ncycle,1,0.2,2.5,0.02\ncycle,2,0.3,3.5,0.03\n"
+            << "cycle,3,0.4,4.9,0.04\nrefine,1,0.35,4.6,0.03\n";
+        std::ofstream(m_dir.filePath("stages_b/history.csv").toStdString())
+            << header << "blowup,1,0.1,0.4,0.01\nblowup,2,0.1,0.6,0.01\nblowup,3,0.1,0.8,0.01\nblowup,4,0.1,1.0,0.01\n"
+            << "cycle,1,0.2,2.0,0.02\ncycle,2,0.3,2.8,0.03\ncycle,3,0.4,3.4,0.03\ncycle,4,0.5,4.0,0.04\n"
+            << "cycle,5,0.6,4.5,0.04\ncycle,6,0.7,4.8,0.05\n";
+        auto w = window_with(m_dir.filePath("stages_a").toStdString());
+        QVERIFY(w->open_path(m_dir.filePath("stages_b")));
+        w->show_tab("Compare");
+        QTest::qWait(50);
+        w->compare()->set_checked({0, 1});
+        QVERIFY(w->compare()->compare("vem/history"));
+        w->compare()->chart()->canvas()->snapshot();
+        vtkChartXY* chart = w->compare()->chart()->chart();
+        QVERIFY(chart);
+        vtkAxis* x = chart->GetAxis(vtkAxis::BOTTOM);
+        std::map<double, QString> ticks;
+        for (vtkIdType i = 0; x->GetTickLabels() && i < x->GetTickLabels()->GetNumberOfValues(); ++i)
+            ticks[x->GetTickPositions()->GetValue(i)] = QString::fromStdString(x->GetTickLabels()->GetValue(i));
+        QString all;
+        for (const auto& [at, label] : ticks) all += QString("%1: %2 | ").arg(at).arg(label);
+        QCOMPARE(ticks[0.0], QString("blow-up 1"));
+        QVERIFY2(ticks[2.0] == "cycle 1" && ticks[4.0] == "cycle 1" && ticks[5.0] == "refine 1", qPrintable(all));
+        // The marks: two-point vertical plots, by colour.
+        std::map<int, std::set<double>> marks;
+        for (vtkIdType i = 0; i < chart->GetNumberOfPlots(); ++i) {
+            vtkPlot* plot = chart->GetPlot(i);
+            vtkTable* t = plot->GetInput();
+            if (!t || t->GetNumberOfRows() != 2 || t->GetValue(0, 0).ToDouble() != t->GetValue(1, 0).ToDouble()) continue;
+            double rgb[3];
+            plot->GetColor(rgb);
+            for (int k = 0; k < 2; ++k) {
+                const render::Rgb c = render::palette_color(k);
+                if (std::abs(rgb[0] - c[0]) + std::abs(rgb[1] - c[1]) + std::abs(rgb[2] - c[2]) < 0.01)
+                    marks[k].insert(t->GetValue(0, 0).ToDouble());
+            }
+        }
+        QCOMPARE(marks[0], (std::set<double>{2.0, 5.0}));
+        QCOMPARE(marks[1], (std::set<double>{4.0}));
+    }
+
     // Compare shows the open packings' slices as soon as they are open, before Compare is pressed
     // (the panels were black until then), and names packings by folder where their labels are
     // alike (two run folders both called "quick"), the full path in the tooltip.
@@ -1098,6 +1241,31 @@ private slots:
         QTest::qWait(50);
         const QImage one = w->compare()->panels()->grabFramebuffer();
         QVERIFY(fraction_like(one.copy(one.width() / 4, 0, one.width() / 2, one.height()), render::palette_color(0)) > 0.01);
+    }
+
+    // The toolbar's packing chooser names packings as Compare does (document_names): three run
+    // folders of the quick scene are x/quick, y/quick and z/quick, not "quick" three times, with
+    // the full path as tooltip.
+    void packing_chooser_names_by_folder() {
+        const Packing p = two_species_packing(200, 100, 47);
+        for (const char* sub : {"choose/x/quick", "choose/y/quick", "choose/z/quick"}) {
+            QDir(m_dir.path()).mkpath(sub);
+            write_packing(m_dir.filePath(QString(sub) + "/packing.packing").toStdString(), p);
+        }
+        auto w = window_with(m_dir.filePath("choose/x/quick").toStdString());
+        QVERIFY(w->open_path(m_dir.filePath("choose/y/quick")));
+        QVERIFY(w->open_path(m_dir.filePath("choose/z/quick")));
+        auto* chooser = w->findChild<QComboBox*>("document_choice");
+        QVERIFY(chooser);
+        QCOMPARE(chooser->count(), 3);
+        for (int i = 0; i < 3; ++i) {
+            const QString sub = QString("%1/quick").arg(QChar('x' + i));
+            QCOMPARE(QString::fromStdString(w->documents()[std::size_t(i)]->label), QString("quick"));
+            QCOMPARE(chooser->itemText(i), sub);
+            const QString tip = chooser->itemData(i, Qt::ToolTipRole).toString();
+            QVERIFY2(QDir::isAbsolutePath(tip) && tip.endsWith("choose/" + sub), qPrintable(tip));
+            QCOMPARE(chooser->itemText(i), w->compare()->list()->item(i)->text());  // one naming
+        }
     }
 
     // At 1024x768 the Compare chart of a result read from results.json and one computed in the
@@ -1273,6 +1441,31 @@ private slots:
         const QString line = log.mid(cycle, log.indexOf('\n', cycle) - cycle);
         QVERIFY2(line.contains("CN ") && line.contains("ETA"), qPrintable(line));
         QVERIFY2(log.contains("VEM refine 1/6"), qPrintable(log));
+    }
+
+    // docs/gui.md: colouring by species comes with a legend, one species too (a finished VEM
+    // packing has only "structural"). The slice named its species only when there were several;
+    // now it names one, as the 3D view does, in the view (right of the box face), with its marker
+    // in the species' colour beside it.
+    void slice_legend_names_one_species() {
+        auto w = window_with(write_packing_file(m_dir, "one_species_slice.packing", two_species_packing(300, 0, 19)));
+        w->show_tab("Slice");
+        QTest::qWait(50);
+        const QImage img = w->slice()->canvas()->snapshot();
+        vtkRenderer* r = w->slice()->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
+        vtkTextActor* legend = nullptr;
+        vtkActor2DCollection* actors = r->GetActors2D();
+        actors->InitTraversal();
+        while (vtkActor2D* a = actors->GetNextActor2D())
+            if (auto* t = vtkTextActor::SafeDownCast(a); t && t->GetInput() && std::string(t->GetInput()) == "S") legend = t;
+        QVERIFY2(legend, "one species: the slice has no legend");
+        const int* at = legend->GetPositionCoordinate()->GetComputedDisplayValue(r);
+        const int x = at[0], y = img.height() - 1 - at[1];  // VTK counts rows from the bottom
+        QVERIFY2(x > 0 && x < img.width() && y > 0 && y < img.height(),
+                 qPrintable(QString("the legend is at %1,%2, outside the %3x%4 view").arg(x).arg(y).arg(img.width()).arg(img.height())));
+        // Its marker: the species' colour just left of the name (0.05 L left, a disk of 0.025 L).
+        const QImage marker = img.copy(std::max(0, x - img.width() / 12), std::max(0, y - 12), img.width() / 12, 24);
+        QVERIFY2(fraction_like(marker, render::palette_color(0)) > 0.02, "no legend marker in the species' colour");
     }
 
     // The 3D view's colour bar has its title and labels on a panel of the background colour, so

@@ -15,7 +15,8 @@ extern "C" {
 /* The C++ component API: a major change breaks plugins, a minor one adds to it. */
 #define PACKLAB_API_MAJOR 2u  /* 1: Protocol::export_to and import_from (new virtuals);
                                  2: ResultSeries::plot (PlotHints: the Result layout changed) */
-#define PACKLAB_API_MINOR 1u  /* 2.1: ProtocolContext::progress_log (a field at the end) */
+#define PACKLAB_API_MINOR 2u  /* 2.1: ProtocolContext::progress_log (a field at the end);
+                                 2.2: ProtocolContext::kept (a field at the end) */
 
 #define PACKLAB_PLUGIN_QUERY_SYMBOL "packlab_plugin_query"
 

@@ -45,6 +45,12 @@ struct ProtocolContext {
     // packlab, the log pane for packlab-gui. With `terminal` a line may redraw the previous one
     // ("\r\033[K" in front, no newline). nullptr: std::cerr (a 2.0 host never sets it).
     std::ostream* progress_log = nullptr;
+    // API 2.2. Set with `interrupted`: what the protocol's checkpoint holds, the stage a resume
+    // continues after, in on_stage's words (e.g. "cycle 4"). Only the protocol knows: the VEM's
+    // refinement trials are shown (snapshots) but never checkpointed, so after a stop while refining
+    // cycle 5 the checkpoint holds cycle 4, not the last stage shown. Empty: it does not say (a 2.1
+    // plugin never sets it).
+    std::string kept;
 };
 
 class Protocol {

@@ -29,6 +29,7 @@ struct FolderContents {
     std::vector<std::string> packlab_files;
     std::string state;                       // run.json's "state", or "" when there is none
     std::string stage;                       // run.json's "stage" ("protocol", "metrics"), or ""
+    std::string kept;                        // run.json's "kept" (a stopped run: what it resumes after), or ""
     bool stale = false;  // state "running" but no process holds the lock: it died without saying so
     bool holds_run() const;
     // One phrase for messages: "a finished run (run.json, packing.packing, ...)".
@@ -69,7 +70,9 @@ public:
     const FolderContents& found() const { return m_found; }
     // Records the run's state in run.json, keeping every other key (a protocol's result among
     // them). `stage` says where a run stopped or failed; `error` why it failed.
-    void set_state(const std::string& state, const std::string& stage = "", const std::string& error = "") const;
+    // `kept` (stopped runs) is what the folder keeps to resume from, e.g. "cycle 4".
+    void set_state(const std::string& state, const std::string& stage = "", const std::string& error = "",
+                   const std::string& kept = "") const;
     // A fresh run refused before it wrote its outputs (bad parameters, too little memory): removes
     // the traces this run left (run.json, and the lock file and scene records when they were not
     // there before) and the folder when the run made it and it is empty again. Does nothing, and

@@ -48,6 +48,10 @@ struct SceneRunOutcome {
     bool already_finished = false;  // --resume of a finished run: nothing was done
     Packing packing;                // the final packing (SI)
     std::vector<Result> results;    // the scene's [[metric]]s on it, also written to out_dir/results.json
+    // interrupted: what the folder keeps to resume from, as the protocol said (ProtocolContext::kept,
+    // also run.json's "kept"), e.g. "cycle 4"; "the packing" when it stopped during the metrics;
+    // empty when the protocol does not say.
+    std::string kept;
 };
 
 // What defines a run, for the resume checks: the normalised scene without its provenance comment

@@ -292,6 +292,10 @@ void add_chart(vtkContextView* view, const std::vector<Curve>& curves, const Cha
         }
         if (as_line && c.points) plot->GetPen()->SetLineType(vtkPen::SOLID_LINE);
         if (as_line && c.right_axis && !c.points) plot->GetPen()->SetLineType(vtkPen::DASH_LINE);
+        if (as_line && c.dotted) {
+            plot->SetWidth(1.0f);
+            plot->GetPen()->SetLineType(vtkPen::DOT_LINE);
+        }
         plot->SetLabel(c.label);
         plot->SetLegendVisibility(!c.label.empty());
         if (c.right_axis) {
@@ -410,14 +414,77 @@ LegendCorner least_crowded_corner(const std::vector<std::pair<double, double>>& 
     return best;
 }
 
+namespace {
+
+std::string stage_kind_name(int code) {
+    static const char* const kinds[] = {"blow-up", "cycle", "refine"};
+    return code >= 0 && code < 3 ? std::string(kinds[code]) : fmt::format("stage {}", code);
+}
+
+// Where each stage kind of a read_vem_history result begins: (x, "cycle 1"), in row order.
+std::vector<std::pair<double, std::string>> stage_kind_starts(const Result& history) {
+    std::vector<std::pair<double, std::string>> starts;
+    if (history.series.empty()) return starts;
+    const ResultSeries& s = history.series.front();
+    const int x = column_of(s, "cycle"), index = column_of(s, "index"), code = column_of(s, "stage_code");
+    if (x < 0 || index < 0 || code < 0) return starts;
+    for (std::size_t i = 0; i < s.rows.size(); ++i) {
+        const auto& row = s.rows[i];
+        const auto c = static_cast<int>(row[static_cast<std::size_t>(code)]);
+        if (i == 0 || c != static_cast<int>(s.rows[i - 1][static_cast<std::size_t>(code)]))
+            starts.emplace_back(row[static_cast<std::size_t>(x)],
+                                fmt::format("{} {}", stage_kind_name(c),
+                                            static_cast<long long>(row[static_cast<std::size_t>(index)])));
+    }
+    return starts;
+}
+
+}  // namespace
+
+void add_vem_stage_marks(const std::vector<std::pair<const Result*, int>>& histories, std::vector<Curve>& curves,
+                         ChartOptions& options) {
+    if (histories.empty()) return;
+    options.x_ticks = vem_stage_ticks(*histories.front().first);
+    std::vector<std::vector<std::pair<double, std::string>>> starts;
+    for (const auto& h : histories) starts.push_back(stage_kind_starts(*h.first));
+    if (std::all_of(starts.begin(), starts.end(), [&](const auto& s) { return s == starts.front(); })) return;
+    // The left-axis data's y extent: each line spans the plot as drawn.
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Curve& c : curves)
+        if (!c.right_axis)
+            for (double y : c.y)
+                if (std::isfinite(y)) lo = std::min(lo, y), hi = std::max(hi, y);
+    std::map<double, std::vector<std::string>> named;  // x -> the kinds beginning there, in any history
+    for (std::size_t k = 0; k < histories.size(); ++k)
+        for (std::size_t i = 0; i < starts[k].size(); ++i) {
+            const auto& [x, label] = starts[k][i];
+            auto& at = named[x];
+            if (std::find(at.begin(), at.end(), label) == at.end()) at.push_back(label);
+            if (i == 0 || !(lo <= hi)) continue;  // the first stage is the axis' start for all
+            Curve line;
+            line.x = {x, x};
+            line.y = {lo, hi};
+            line.points = false;
+            line.line = true;
+            line.dotted = true;
+            line.color = histories[k].second;
+            curves.push_back(std::move(line));
+        }
+    options.x_ticks.clear();
+    for (const auto& [x, labels] : named) {
+        std::string text;
+        for (const auto& l : labels) text += (text.empty() ? "" : " / ") + l;
+        options.x_ticks.emplace_back(x, text);
+    }
+}
+
 std::vector<std::pair<double, std::string>> vem_stage_ticks(const Result& history) {
     std::vector<std::pair<double, std::string>> ticks;
     if (history.series.empty()) return ticks;
     const ResultSeries& s = history.series.front();
     const int x = column_of(s, "cycle"), index = column_of(s, "index"), code = column_of(s, "stage_code");
     if (x < 0 || index < 0 || code < 0) return ticks;
-    static const char* const kinds[] = {"blow-up", "cycle", "refine"};
-    const auto kind_name = [](int c) { return c >= 0 && c < 3 ? std::string(kinds[c]) : fmt::format("stage {}", c); };
+    const auto kind_name = stage_kind_name;
     // About 8 ticks in all: the first stage of each kind, named, and every `every`-th stage of a
     // kind between, numbered, unless the next kind begins within half of `every` (labels collide).
     const std::size_t n = s.rows.size();

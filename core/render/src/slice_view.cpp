@@ -197,8 +197,10 @@ void check_options(const Frame& frame, const SliceOptions& o) {
 // picked particle 1.1 L, the mask over the periodic images outside the face 1.2 L, overlays 1.3 L.
 constexpr double outline_depth = 1.1, mask_depth = 1.2, overlay_depth = 1.3;
 
+// Coloured by species, every species present is named, one too (a finished VEM packing has only
+// "structural"), as in the 3D view (view3d.cpp): a colour is never left unexplained.
 bool has_legend(const Frame& frame, const SliceOptions& o) {
-    return o.color_by == "species" && detail::species_present(frame).size() > 1;
+    return o.color_by == "species" && !detail::species_present(frame).empty();
 }
 
 // Margins around the box face, as fractions of L.

@@ -230,6 +230,11 @@ void Vem::run(ProtocolContext& ctx) {
     };
     auto interrupted = [&](const std::string& where) {
         if (ctx.terminal) progress_log << "\n";
+        // What the checkpoint on disk holds, from its own counts (a refinement trial or a stage in
+        // progress is never in it), in on_stage's words: the host tells the user what was kept.
+        ctx.kept = progress.cycles_done > 0    ? fmt::format("cycle {}", progress.cycles_done)
+                   : progress.blowups_done > 0 ? fmt::format("blowup {}", progress.blowups_done)
+                                               : std::string("placement");
         log << fmt::format("interrupted {}: the checkpoint is complete; continue with: packlab run --resume {}\n",
                            where, ctx.out_dir);
         ctx.interrupted = true;

@@ -19,6 +19,7 @@ struct Curve {
     bool points = true, line = false;
     int color = 0;           // palette_color(color); one run's data and fits share a colour
     bool right_axis = false; // plotted against the right-hand y axis (ChartOptions::y2_label)
+    bool dotted = false;     // a thin dotted line, not data: a mark such as add_vem_stage_marks'
 };
 
 struct ChartOptions {
@@ -93,5 +94,16 @@ Result read_vem_history(const std::string& history_csv);
 // kind and its own index ("blow-up 1", "cycle 1", "refine 1"), and plain indices between them,
 // about 8 ticks in all. Empty when the result lacks the cycle, index or stage_code column.
 std::vector<std::pair<double, std::string>> vem_stage_ticks(const Result& history);
+
+// Several VEM histories in one chart (the GUI's Compare): their stage kinds begin at different x
+// when their blow-up, cycle or refinement counts differ, so the first history's vem_stage_ticks
+// would mislabel the others. When the histories' ticks differ, each history gets its own marks:
+// a vertical line in its colour (`histories[k].second`, as its curves) where each of its kinds
+// begins after its first stage, spanning the left-axis data already in `curves`, appended to
+// `curves` (no legend entry); and options.x_ticks becomes one tick per kind beginning in any
+// history, labelled with the kind ("cycle 1"; "cycle 1 / refine 1" where two differ at one x).
+// When they agree (or there is one), options.x_ticks is the first's vem_stage_ticks, no lines.
+void add_vem_stage_marks(const std::vector<std::pair<const Result*, int>>& histories, std::vector<Curve>& curves,
+                         ChartOptions& options);
 
 }  // namespace packlab::render

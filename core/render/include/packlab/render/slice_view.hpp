@@ -22,7 +22,7 @@ struct SliceOptions {
     double at = 0.5;           // slab centre along the normal, fraction of the box edge, in [0, 1]
     double thickness = 3.0;    // slab thickness in particle diameters d_S = 2 r_S (> 0)
     enum class Style { spheres, disks } style = Style::spheres;
-    // "species" (categorical palette, a legend when there are several species) or the name of
+    // "species" (categorical palette, a legend naming each species present, one too) or the name of
     // the per-particle quantity in `values` (shown as the colour bar title).
     std::string color_by = "species";
     std::vector<double> values;  // one per particle, frame order; required unless color_by == "species"

@@ -1,5 +1,5 @@
-// The .vtp writer (vtp_output.hpp), with VTK's own XML writer.
-#include "vtp_output.hpp"
+// The .vtp writer (vtp_file.hpp), with VTK's own XML writer.
+#include "packlab/render/vtp_file.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -26,7 +26,7 @@
 
 namespace fs = std::filesystem;
 
-namespace packlab::headless {
+namespace packlab::render {
 
 namespace {
 
@@ -72,13 +72,13 @@ void write_vtp(const Packing& packing, const std::string& results_json, const st
     data->AddArray(species);
     data->AddArray(id);
     if (!results_json.empty()) {
-        for (const Result& result : render::read_results(results_json))
+        for (const Result& result : read_results(results_json))
             for (const ResultSeries& series : result.series) {
-                if (!render::is_per_particle(series, frame)) continue;
+                if (!is_per_particle(series, frame)) continue;
                 for (std::size_t c = 1; c < series.columns.size(); ++c) {
                     const std::string name = result.metric + "/" + series.name + ":" + series.columns[c];
                     try {
-                        data->AddArray(double_array(name, render::per_particle_column(frame, series, c, name)));
+                        data->AddArray(double_array(name, per_particle_column(frame, series, c, name)));
                     } catch (const NumericalError& e) {
                         throw UserError(fmt::format("{}: {} (the packing and the results do not match)", results_json,
                                                     e.what()));
@@ -117,4 +117,13 @@ void write_vtp(const Packing& packing, const std::string& results_json, const st
     }
 }
 
-}  // namespace packlab::headless
+std::string write_run_vtp(const Scene& scene, const Packing& packing, const std::string& out_dir) {
+    const std::string vtp = vtk_output_path(scene, out_dir);
+    if (vtp.empty()) return vtp;
+    const fs::path results = fs::path(out_dir) / "results.json";
+    std::error_code ec;
+    write_vtp(packing, !scene.metrics.empty() && fs::is_regular_file(results, ec) ? results.string() : "", vtp);
+    return vtp;
+}
+
+}  // namespace packlab::render
