@@ -61,6 +61,11 @@ add_test(NAME example_out_of_tree
           "${PROJECT_SOURCE_DIR}/plugins/examples/hello_metric")
 set_tests_properties(example_out_of_tree PROPERTIES LABELS plugins TIMEOUT 300
   ENVIRONMENT "OMP_WAIT_POLICY=passive")
+# docs/plugins.md's code blocks built out of tree against the installed package, its commands run.
+add_test(NAME doc_plugins_md
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/plugins/doc_plugins_md.sh" "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(doc_plugins_md PROPERTIES LABELS plugins TIMEOUT 300
+  ENVIRONMENT "OMP_WAIT_POLICY=passive")
 
 # Metric plugins: each test loads its plugin through the loader from the build's plugin folder.
 foreach(metric coordination density_fluctuation pore_size voronoi)
