@@ -422,7 +422,10 @@ void MainWindow::show_pick(long index) {
     for (const auto& q : render::particle_quantities(f, doc->results)) {
         if (q.name == "species" || q.name == "radius") continue;
         try {
-            values += QString(", %1 %2").arg(QString::fromStdString(q.label)).arg(doc->values_of(q.name)[i], 0, 'g', 4);
+            // NaN: the series has no row for this particle (e.g. coordination of another species).
+            const double v = doc->values_of(q.name)[i];
+            values += std::isnan(v) ? QString(", %1 no value").arg(QString::fromStdString(q.label))
+                                    : QString(", %1 %2").arg(QString::fromStdString(q.label)).arg(v, 0, 'g', 4);
         } catch (const std::exception& e) {
             values += QString(", %1 n/a (%2)").arg(QString::fromStdString(q.label), e.what());
         }

@@ -26,7 +26,7 @@ namespace {
 
 // scenes/relax.toml at 300 particles of two species, 50 steps, "vtk" among the formats, under
 // the name "pack", with the voronoi metric (its `volumes` series is per particle) and coordination
-// (no per-particle series).
+// (its `contacts` series is per particle of species 0, its `distribution` not per particle).
 std::string scene_text(const std::string& formats) {
     return R"([scene]
 name = "vtk"
@@ -130,24 +130,29 @@ TEST(VtkOutput, ARunWritesNameVtpWithEveryParticleAndTheRunsPerParticleSeries) {
     ASSERT_EQ(poly->GetNumberOfPoints(), 300);
     EXPECT_EQ(poly->GetNumberOfVerts(), 300);
     vtkPointData* data = poly->GetPointData();
-    // radius, species, id, and the two columns of voronoi's per-particle series: nothing of
-    // coordination, whose series are distributions.
+    // radius, species, id, the two columns of voronoi's per-particle series, and coordination's
+    // contacts, which covers species 0 only (its README): NaN, no value, for the species-1 points.
+    // Nothing of the series that are not per particle (coordination's distribution).
     std::vector<std::string> names;
     for (int k = 0; k < data->GetNumberOfArrays(); ++k) names.emplace_back(data->GetArrayName(k));
-    for (const char* want : {"radius", "species", "id", "voronoi/volumes:volume_m3", "voronoi/volumes:nu"})
+    for (const char* want : {"radius", "species", "id", "voronoi/volumes:volume_m3", "voronoi/volumes:nu",
+                             "coordination/contacts:contacts"})
         EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
-    for (const auto& n : names) EXPECT_EQ(n.find("coordination"), std::string::npos) << n;
+    for (const auto& n : names) EXPECT_EQ(n.find("distribution"), std::string::npos) << n;
     vtkDataArray* radius = data->GetArray("radius");
     vtkDataArray* species = data->GetArray("species");
     vtkDataArray* id = data->GetArray("id");
     vtkDataArray* volume = data->GetArray("voronoi/volumes:volume_m3");
-    ASSERT_TRUE(radius && species && id && volume);
+    vtkDataArray* contacts = data->GetArray("coordination/contacts:contacts");
+    ASSERT_TRUE(radius && species && id && volume && contacts);
 
     // Each point against the packing's particle of its id, and the run's own voronoi CSV.
     std::map<long long, const packlab::PackedParticle*> by_id;
     for (const auto& p : packing.particles) by_id[p.id] = &p;
     const auto volumes = csv_column_by_id(out / "voronoi_volumes.csv", 1);
     ASSERT_EQ(volumes.size(), 300u);
+    const auto contact_numbers = csv_column_by_id(out / "coordination_contacts.csv", 1);
+    ASSERT_EQ(contact_numbers.size(), 200u);  // species 0 only
     int smalls = 0;
     for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
         const auto pid = static_cast<long long>(id->GetTuple1(i));
@@ -163,6 +168,13 @@ TEST(VtkOutput, ARunWritesNameVtpWithEveryParticleAndTheRunsPerParticleSeries) {
             EXPECT_NEAR(std::remainder(x[d] - want, packing.box_edge), 0.0, 1e-12 * packing.box_edge) << pid;
         }
         EXPECT_NEAR(volume->GetTuple1(i), volumes.at(pid), 1e-15 * std::abs(volumes.at(pid))) << pid;
+        if (p.species == 0) {
+            ASSERT_EQ(contact_numbers.count(pid), 1u) << pid;
+            EXPECT_EQ(contacts->GetTuple1(i), contact_numbers.at(pid)) << pid;
+        } else {
+            EXPECT_EQ(contact_numbers.count(pid), 0u) << pid;
+            EXPECT_TRUE(std::isnan(contacts->GetTuple1(i))) << "species-1 particle " << pid << " has a contact number";
+        }
     }
     EXPECT_EQ(smalls, 100);
 }

@@ -694,6 +694,26 @@ TEST(RenderCli, KnownSliceMatchesTheGoldenImageWithinATolerance) {
     EXPECT_GE(static_cast<double>(close), 0.998 * got.width * got.height);
 }
 
+// Writes `p` into dir and draws `render slice --color-by COLOR_BY --style disks` of it, 300 x 300;
+// the image and where the box face lies in it (ASSERTs the run, so call it inside ASSERT_NO_FATAL_FAILURE).
+struct ColouredSlice {
+    Image img;
+    packlab::render::SliceRect rect;
+    std::array<int, 3> at(double u, double v) const {
+        const auto [x, y] = pixel_of(rect, img.width, img.height, u, v);
+        return img.at(x, y);
+    }
+};
+void colour_slice(const fs::path& dir, const packlab::Packing& p, const std::string& color_by, ColouredSlice& out) {
+    packlab::write_packing((dir / "p.packing").string(), p);
+    ASSERT_EQ(run("render slice " + (dir / "p.packing").string() + " --color-by " + color_by + " --style disks "
+                  "--width 300 --height 300 -o " + (dir / "c.png").string(), dir), 0) << slurp(dir / "stderr.txt");
+    out.img = read_png(dir / "c.png");
+    packlab::render::SliceOptions o;
+    o.style = packlab::render::SliceOptions::Style::disks;
+    out.rect = packlab::render::slice_rect(packlab::frame_from_packing(p), o, 1.0);
+}
+
 // Colour by a per-particle value: a touching pair (one contact each) among isolated spheres (none)
 // sit at the two ends of the colour map, so they must be drawn in clearly different colours: the
 // values really reach the picture.
@@ -704,23 +724,36 @@ TEST(RenderCli, ColourByCoordinationSeparatesTouchingFromIsolatedSpheres) {
     p.species_names = {"a"};
     p.particles = {{1, 0, 2.5, 2.5, 5.0, 0.5, 0.0}, {2, 0, 3.45, 2.5, 5.0, 0.5, 0.0},   // overlapping pair
                    {3, 0, 7.5, 7.5, 5.0, 0.5, 0.0}, {4, 0, 7.5, 2.5, 5.0, 0.5, 0.0}};  // isolated
-    packlab::write_packing((dir / "p.packing").string(), p);
-    ASSERT_EQ(run("render slice " + (dir / "p.packing").string() + " --color-by coordination --style disks "
-                  "--width 300 --height 300 -o " + (dir / "c.png").string(), dir), 0) << slurp(dir / "stderr.txt");
-    const Image img = read_png(dir / "c.png");
-    packlab::Frame f = packlab::frame_from_packing(p);
-    packlab::render::SliceOptions o;
-    o.style = packlab::render::SliceOptions::Style::disks;
-    const auto rect = packlab::render::slice_rect(f, o, 1.0);
-    const auto [x1, y1] = pixel_of(rect, img.width, img.height, 2.3, 2.5);
-    const auto [x3, y3] = pixel_of(rect, img.width, img.height, 7.5, 7.5);
-    EXPECT_GT(distance(img.at(x1, y1), img.at(x3, y3)), 60) << "touching and isolated drawn alike";
+    ColouredSlice c;
+    ASSERT_NO_FATAL_FAILURE(colour_slice(dir, p, "coordination", c));
+    EXPECT_GT(distance(c.at(2.3, 2.5), c.at(7.5, 7.5)), 60) << "touching and isolated drawn alike";
     EXPECT_EQ(run("render slice " + (dir / "p.packing").string() + " --color-by mood -o " + (dir / "m.png").string(), dir), 2);
     const std::string err = slurp(dir / "stderr.txt");
     EXPECT_NE(err.find("--color-by mood: colour by species, radius, or a metric's per-particle series"), std::string::npos)
         << err;
     EXPECT_NE(err.find("no metric 'mood' is loaded (loaded: "), std::string::npos) << err;
     EXPECT_FALSE(fs::exists(dir / "m.png"));
+}
+
+// Colour by a series that covers part of the packing: coordination counts the contacts of one
+// species (its README), so in a packing of two species its `contacts` series has rows for species
+// 0 only. The slice still colours by it: species 0's touching pair and isolated sphere take the
+// colour map's two ends, and the species-1 sphere, which has no value, is drawn grey (0.6, 0.6,
+// 0.6: slice_view's colour for a non-finite value), not refused and not painted as 0 contacts.
+TEST(RenderCli, ColourByASeriesOfOneSpeciesLeavesTheOthersWithoutAValue) {
+    const fs::path dir = fresh("colour_by_one_species");
+    packlab::Packing p;
+    p.box_edge = 10.0;
+    p.species_names = {"structural", "void"};
+    p.particles = {{1, 0, 2.5, 2.5, 5.0, 0.5, 0.0}, {2, 0, 3.45, 2.5, 5.0, 0.5, 0.0},   // overlapping pair
+                   {3, 0, 7.5, 7.5, 5.0, 0.5, 0.0},                                      // isolated
+                   {4, 1, 7.5, 2.5, 5.0, 0.5, 0.0}};                                     // the other species
+    ColouredSlice c;
+    ASSERT_NO_FATAL_FAILURE(colour_slice(dir, p, "coordination", c));
+    const std::array<int, 3> grey = {153, 153, 153};
+    EXPECT_LE(distance(c.at(7.5, 2.5), grey), 6) << "the species-1 sphere is not drawn as 'no value'";
+    EXPECT_LE(distance(c.at(2.3, 2.5), to255(packlab::render::colormap_color("viridis", 1.0))), 12) << "one contact";
+    EXPECT_LE(distance(c.at(7.5, 7.5), to255(packlab::render::colormap_color("viridis", 0.0))), 12) << "no contact";
 }
 
 // Colour by whatever a metric publishes per particle, by the metric's name alone: the test plugin's

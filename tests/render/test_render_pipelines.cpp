@@ -11,6 +11,7 @@
 
 #include "packlab/error.hpp"
 #include "packlab/render/chart.hpp"
+#include "packlab/render/particle_values.hpp"
 #include "packlab/render/results_reader.hpp"
 #include "packlab/render/slice_view.hpp"
 #include "packlab/render/style.hpp"
@@ -578,6 +579,48 @@ TEST(Pick, FirstSphereAlongTheRay) {
     // From inside particle 0: its own exit point is the nearest hit.
     const double inside[3] = {5 * um, 5 * um, 5.1 * um};
     EXPECT_EQ(pick_particle(f, inside, up), 0);
+}
+
+// A per-particle series may cover part of the packing (coordination's contacts: one species):
+// it is offered and resolved like a whole one, particles without a row get NaN (no value: grey,
+// outside the colour bar), and rows that cannot be this packing's are refused, naming the id.
+TEST(ParticleValues, ASeriesOfPartOfThePackingLeavesTheRestWithoutAValue) {
+    const Frame f = hand_made();  // ids 0..5; species 1 is particle 4 only
+    Result r;
+    r.metric = "count";
+    ResultSeries s;
+    s.name = "per";
+    s.columns = {"id", "n"};
+    s.rows = {{0, 3}, {2, 5}, {5, 1}};  // in any order, not every particle
+    r.series = {s};
+    const std::vector<Result> results = {r};
+    EXPECT_TRUE(is_per_particle(s, f));
+    ASSERT_EQ(resolve_particle_quantity("count", f, results), "count/per:n");
+    const std::vector<double> v = particle_values(f, "count", results);
+    ASSERT_EQ(v.size(), f.size());
+    EXPECT_EQ(v[0], 3);
+    EXPECT_EQ(v[2], 5);
+    EXPECT_EQ(v[5], 1);
+    for (std::size_t i : {1u, 3u, 4u}) EXPECT_TRUE(std::isnan(v[i])) << "particle " << i << " has no row";
+    // More rows than particles, no rows, or no id column: not per-particle data.
+    ResultSeries too_many = s;
+    too_many.rows.assign(f.size() + 1, {0, 1});
+    EXPECT_FALSE(is_per_particle(too_many, f));
+    ResultSeries empty = s;
+    empty.rows.clear();
+    EXPECT_FALSE(is_per_particle(empty, f));
+    // An id the packing does not have, a fractional one, or one id twice: another packing's rows.
+    for (const std::vector<double>& bad : {std::vector<double>{17, 1}, std::vector<double>{2.5, 1}, std::vector<double>{2, 9}}) {
+        ResultSeries wrong = s;
+        wrong.rows.push_back(bad);
+        try {
+            (void)per_particle_column(f, wrong, 1, "colour by count");
+            ADD_FAILURE() << "a row for id " << bad[0] << " accepted";
+        } catch (const NumericalError& e) {
+            EXPECT_NE(std::string(e.what()).find(bad[0] == 2 ? "two rows for particle id 2" : "which the packing does not have"),
+                      std::string::npos) << e.what();
+        }
+    }
 }
 
 // Charts: 4 % margins beyond the data (points at the axis ends were cut in half), and the legend

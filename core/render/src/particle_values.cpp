@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <map>
 
 #include "packlab/error.hpp"
@@ -43,7 +45,8 @@ std::string particle_quantity_label(const std::string& quantity) {
 }
 
 bool is_per_particle(const ResultSeries& series, const Frame& frame) {
-    return series.columns.size() >= 2 && series.columns.front() == "id" && series.rows.size() == frame.size();
+    return series.columns.size() >= 2 && series.columns.front() == "id" && !series.rows.empty() &&
+           series.rows.size() <= frame.size();
 }
 
 namespace {
@@ -115,14 +118,20 @@ std::string resolve_particle_quantity(const std::string& quantity, const Frame& 
 
 std::vector<double> per_particle_column(const Frame& frame, const ResultSeries& series, std::size_t column,
                                         const std::string& what) {
-    std::map<std::int64_t, double> by_id;
-    for (const auto& row : series.rows) by_id[static_cast<std::int64_t>(row.at(0))] = row.at(column);
-    std::vector<double> values;
-    values.reserve(frame.size());
-    for (std::size_t i = 0; i < frame.size(); ++i) {
-        const auto it = by_id.find(frame.id[i]);
-        if (it == by_id.end()) throw NumericalError(fmt::format("{}: no row for particle id {}", what, frame.id[i]));
-        values.push_back(it->second);
+    std::map<std::int64_t, std::size_t> index_of_id;
+    for (std::size_t i = 0; i < frame.size(); ++i) index_of_id[frame.id[i]] = i;
+    // No row, no value: NaN, which the views draw grey and value_range and the colour bar skip.
+    std::vector<double> values(frame.size(), std::numeric_limits<double>::quiet_NaN());
+    std::vector<char> seen(frame.size(), 0);
+    for (const auto& row : series.rows) {
+        const double id = row.at(0);
+        const bool whole = std::isfinite(id) && id == std::round(id) && std::abs(id) < 9.0e18;  // castable
+        const auto it = whole ? index_of_id.find(static_cast<std::int64_t>(id)) : index_of_id.end();
+        if (it == index_of_id.end())
+            throw NumericalError(fmt::format("{}: a row for particle id {}, which the packing does not have", what, id));
+        if (seen[it->second]++)
+            throw NumericalError(fmt::format("{}: two rows for particle id {}", what, frame.id[it->second]));
+        values[it->second] = row.at(column);
     }
     return values;
 }

@@ -1,7 +1,7 @@
 // Per-particle quantities to colour by and to show for a picked particle: the one implementation
 // both front ends (packlab render, packlab-gui) and the .vtp writer use. Besides the frame's own
 // species and radius, they are what metric Results publish about themselves: every column of a
-// per-particle series (first column "id", one row per particle; docs/plugins.md). No metric is
+// per-particle series (first column "id", at most one row per particle; docs/plugins.md). No metric is
 // known here by name: a plugin's per-particle series is offered exactly like a built-in one.
 #pragma once
 #include <string>
@@ -12,7 +12,10 @@
 namespace packlab::render {
 
 // A series of per-particle data for `frame`: first column "id", at least one other column, and
-// one row per particle.
+// from one row to one row per particle. A series may cover part of the packing (coordination's
+// `contacts` has rows for its own species only): a particle without a row has no value, NaN in
+// per_particle_column, which the views draw grey and leave out of the colour bar. Cheap (no look
+// at the ids): per_particle_column checks that every row names a particle of the frame.
 bool is_per_particle(const ResultSeries& series, const Frame& frame);
 
 struct ParticleQuantity {
@@ -37,8 +40,9 @@ std::string particle_quantity_label(const std::string& quantity, const Frame& fr
 // Without the results: "species", "radius / r_S", "COLUMN (METRIC)".
 std::string particle_quantity_label(const std::string& quantity);
 
-// Column `column` of a per-particle series (first column "id", one row per particle) in frame
-// order, matched by id. NumericalError "WHAT: no row for particle id N" when a particle has none.
+// Column `column` of a per-particle series in frame order, matched by id; NaN (no value) for a
+// particle without a row. NumericalError "WHAT: ..." when a row names an id the frame does not
+// have, or an id twice: the series is then about another packing.
 std::vector<double> per_particle_column(const Frame& frame, const ResultSeries& series, std::size_t column,
                                         const std::string& what);
 
