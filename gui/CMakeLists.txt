@@ -71,7 +71,7 @@ if(PACKLAB_BUILD_TESTS)
           cancel_while_refining_says_what_the_checkpoint_holds gui_run_writes_what_packlab_run_writes
           resumes_a_stopped_run_folder rerun_into_a_finished_folder_closes_its_old_packing every_pane_fits_at_1024x768
           slice_keeps_the_zoom_and_its_scale_bar view3d_fits_the_box_and_outlines_the_pick
-          slice_picks_a_particle_like_3d slice_exports_at_a_chosen_size view3d_draws_fewer_spheres_while_dragging
+          slice_picks_a_particle_like_3d slice_exports_at_a_chosen_size slice_exports_svg_and_pdf_from_the_dialog view3d_draws_fewer_spheres_while_dragging
           opens_every_packing_format live_run_keeps_the_users_view closing_during_a_run_stops_it corrupt_file_keeps_the_packing compares_two_packings
           compares_vem_histories_of_run_folders compare_marks_each_runs_own_stages
           compares_a_metric_by_name_before_it_has_results exports_the_view_as_png colours_by_coordination

@@ -31,6 +31,7 @@
 #include "packlab/run_folder.hpp"
 #include "packlab/version.hpp"
 #include "scene_panel.hpp"
+#include "packlab/render/vector_figure.hpp"
 #include "slice_export.hpp"
 #include "slice_export_dialog.hpp"
 #include "slice_widget.hpp"
@@ -463,8 +464,21 @@ bool MainWindow::export_view(const QString& png_path) {
 bool MainWindow::export_slice(const QString& png_path, double width, const std::string& unit, double dpi) {
     try {
         const SliceExportSize size = slice_export_size(width, unit, dpi, m_slice->view_width(), m_slice->view_height());
-        m_slice->export_png(png_path.toStdString(), size);
-        statusBar()->showMessage(tr("wrote %1 (%2 x %3 pixels)").arg(png_path).arg(size.width).arg(size.height), 5000);
+        // The file's extension picks the format: *.svg and *.pdf as vector circles, *.png pixels.
+        const QString lower = png_path.toLower();
+        if (!lower.endsWith(".png") && !render::vector_format_of(png_path.toStdString()))
+            throw UserError(png_path.toStdString() + ": the slice is exported as PNG, SVG or PDF, from the file's "
+                                                     "extension; name it *.png, *.svg or *.pdf");
+        std::vector<std::string> warnings;
+        if (render::vector_format_of(png_path.toStdString()))
+            m_slice->export_vector(png_path.toStdString(), size, warnings);
+        else
+            m_slice->export_png(png_path.toStdString(), size);
+        QString message = tr("wrote %1 (%2 x %3 pixels)").arg(png_path).arg(size.width).arg(size.height);
+        for (const std::string& w : warnings) message += tr("; note: %1").arg(QString::fromStdString(w));
+        m_last_export_warnings.clear();
+        for (const std::string& w : warnings) m_last_export_warnings << QString::fromStdString(w);
+        statusBar()->showMessage(message, warnings.empty() ? 5000 : 15000);
         return true;
     } catch (const UserError& e) {
         show_error(tr("Export failed"), QString::fromStdString(e.what()));

@@ -41,7 +41,10 @@ public:
     // Writes the slice view drawn again offscreen `width` wide in `unit` (px, mm, in) at `dpi`,
     // its height from the view's aspect (File > Export Slice at a Size). On bad values shows the
     // reason (last_error), leaves an existing file as it was and returns false.
+    // A path *.svg or *.pdf writes vector circles instead (render/slice_figure.hpp); what that file
+    // shows differently from the PNG is in the status bar and last_export_warnings().
     bool export_slice(const QString& png_path, double width, const std::string& unit, double dpi);
+    QStringList last_export_warnings() const { return m_last_export_warnings; }
     void set_color_by(const QString& quantity);
     void show_tab(const QString& name);  // "3D", "Slice", "Metrics", "Run", "Compare", "Study"
 
@@ -97,6 +100,7 @@ private:
     QComboBox* m_color_box;
     QMenu* m_recent_menu;
     QString m_last_error;
+    QStringList m_last_export_warnings;
 };
 
 }  // namespace packlab::gui

@@ -10,10 +10,12 @@
 #include <vtkWindowToImageFilter.h>
 
 #include <cmath>
+#include <optional>
 
 #include "packlab/error.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/render/image_file.hpp"
+#include "packlab/render/slice_figure.hpp"
 #include "slice_overlay.hpp"
 #include "vtk_canvas.hpp"
 
@@ -59,6 +61,42 @@ std::size_t export_slice_png(const Frame& frame, const render::SliceOptions& opt
                                     size.width, size.height));
     write_file_atomically(png_path, render::png_bytes(grab->GetOutput(), size.dpi));
     return drawn;
+}
+
+std::size_t export_slice_vector(const Frame& frame, const render::SliceOptions& options, vtkCamera* camera,
+                                int view_width, const SliceExportSize& size, const std::string& path,
+                                std::vector<std::string>& warnings) {
+    const auto format = render::vector_format_of(path);
+    if (!format) throw UserError(fmt::format("export: {}: a vector export is written as *.svg or *.pdf", path));
+    render::check_image_size(size.width, size.height);
+    // The world rectangle the view's camera shows (parallel, along the slab normal, u right, v up),
+    // at the export's aspect, which is the view's.
+    std::optional<render::SliceRect> view;
+    if (camera) {
+        double focal[3];
+        camera->GetFocalPoint(focal);
+        const double half_v = camera->GetParallelScale(), half_u = half_v * size.width / size.height;
+        view = render::SliceRect{focal[0] - half_u, focal[0] + half_u, focal[1] - half_v, focal[1] + half_v};
+    }
+    render::SliceFigure slice = render::slice_figure(frame, options, size.width, size.height, size.dpi, view);
+    // The overlay lays itself out in a renderer of the export's size through its camera, as for
+    // the PNG; nothing is rendered.
+    vtkSmartPointer<vtkRenderWindow> window = vtkSmartPointer<vtkRenderWindow>::New();
+    if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window)) prepare_render_window(gl);
+    window->SetOffScreenRendering(1);
+    window->SetSize(size.width, size.height);
+    vtkNew<vtkRenderer> renderer;
+    window->AddRenderer(renderer);
+    if (camera) renderer->GetActiveCamera()->DeepCopy(camera);
+    else render::add_slice(renderer, frame, options);
+    {
+        SliceOverlay overlay;
+        overlay.attach(renderer, frame.reference_radius, options.axis, double(size.width) / std::max(1, view_width));
+        overlay.append_to(slice.figure);
+    }
+    warnings.insert(warnings.end(), slice.warnings.begin(), slice.warnings.end());
+    write_file_atomically(path, render::vector_bytes(slice.figure, *format, &warnings));
+    return slice.drawn;
 }
 
 }  // namespace packlab::gui

@@ -3,6 +3,7 @@
 // written as PNG with the print resolution recorded (render/image_file.hpp).
 #pragma once
 #include <string>
+#include <vector>
 
 #include "packlab/metric.hpp"
 #include "packlab/render/slice_view.hpp"
@@ -27,5 +28,14 @@ SliceExportSize slice_export_size(double width, const std::string& unit, double 
 // number of particles drawn; UserError when the slab is empty or the file cannot be written.
 std::size_t export_slice_png(const Frame& frame, const render::SliceOptions& options, vtkCamera* camera,
                              int view_width, const SliceExportSize& size, const std::string& png_path);
+
+// The same export as SVG or PDF (`path`'s extension; render/slice_figure.hpp): the slab through
+// the view's camera as vector circles, with the view's overlay (scale bar, axes) as vector shapes,
+// the page size.width / size.dpi inches wide. What the vector file shows differently from the PNG
+// goes to `warnings`. Returns the number of particles drawn; UserError as export_slice_png, or for
+// a file that is not *.svg or *.pdf.
+std::size_t export_slice_vector(const Frame& frame, const render::SliceOptions& options, vtkCamera* camera,
+                                int view_width, const SliceExportSize& size, const std::string& path,
+                                std::vector<std::string>& warnings);
 
 }  // namespace packlab::gui

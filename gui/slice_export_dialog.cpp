@@ -49,13 +49,17 @@ SliceExportDialog::SliceExportDialog(int view_width, int view_height, const QStr
     browse->setText(tr("..."));
     path_row->addWidget(m_path, 1);
     path_row->addWidget(browse);
-    form->addRow(tr("PNG file"), path_row);
+    m_path->setToolTip(tr("*.png, or *.svg / *.pdf for vector circles (the format follows the extension)"));
+    form->addRow(tr("File (PNG, SVG, PDF)"), path_row);
     m_size = new QLabel(this);
     m_size->setObjectName("export_size");
     m_size->setWordWrap(true);
     form->addRow(m_size);
-    // PNG only: Debian's VTK has vtkGL2PSExporter, not wired up (docs/gui.md: the imposter spheres).
-    form->addRow(new QLabel(tr("PNG, drawn again at this size (height from the view's aspect)"), this));
+    // The format follows the extension; SVG and PDF are written by packlab itself (docs/gui.md:
+    // VTK's GL2PS exporter rasterises the particles).
+    form->addRow(new QLabel(tr("Drawn again at this size (height from the view's aspect): PNG pixels, or SVG / PDF "
+                               "circles on a page of this size"),
+                            this));
     m_buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
     form->addRow(m_buttons);
     connect(m_buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
@@ -83,8 +87,16 @@ void SliceExportDialog::update_size() {
                         .arg(s.width / s.dpi * 25.4, 0, 'f', 1)
                         .arg(s.height / s.dpi * 25.4, 0, 'f', 1)
                         .arg(s.dpi, 0, 'f', 0);
+        const QString lower = path().toLower();
+        if (path().isEmpty()) {
+            ok = false;
+        } else if (!(lower.endsWith(".png") || lower.endsWith(".svg") || lower.endsWith(".pdf"))) {
+            text = tr("%1: name the file *.png, *.svg or *.pdf (the format follows the extension)").arg(path());
+            ok = false;
+        } else {
+            ok = true;
+        }
         m_size->setText(text);
-        ok = !path().isEmpty();
     } catch (const UserError& e) {
         m_size->setText(QString::fromStdString(e.what()));
     }
@@ -92,8 +104,14 @@ void SliceExportDialog::update_size() {
 }
 
 void SliceExportDialog::browse() {
-    const QString chosen = QFileDialog::getSaveFileName(this, tr("Export the slice"), path(), tr("PNG (*.png)"));
-    if (!chosen.isEmpty()) m_path->setText(chosen.endsWith(".png") ? chosen : chosen + ".png");
+    QString filter;
+    const QString chosen = QFileDialog::getSaveFileName(this, tr("Export the slice"), path(),
+                                                        tr("PNG (*.png);;SVG (*.svg);;PDF (*.pdf)"), &filter);
+    if (chosen.isEmpty()) return;
+    // No extension: the one of the chosen filter.
+    const QString ext = filter.startsWith("SVG") ? ".svg" : filter.startsWith("PDF") ? ".pdf" : ".png";
+    const QString lower = chosen.toLower();
+    m_path->setText(lower.endsWith(".png") || lower.endsWith(".svg") || lower.endsWith(".pdf") ? chosen : chosen + ext);
 }
 
 }  // namespace packlab::gui

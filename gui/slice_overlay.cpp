@@ -130,4 +130,37 @@ void SliceOverlay::update() {
     m_backing->SetPolys(polys);
 }
 
+void SliceOverlay::append_to(render::Figure& figure) const {
+    if (!m_renderer || !m_backing || !m_lines) return;
+    const render::Rgb fg = render::foreground_color();
+    figure.begin_group("overlay");
+    if (vtkPoints* b = m_backing->GetPoints(); b && b->GetNumberOfPoints() == 4) {
+        double p0[3], p2[3];
+        b->GetPoint(0, p0);
+        b->GetPoint(2, p2);
+        figure.rect(p0[0], p0[1], p2[0], p2[1], render::Rgb{1.0, 1.0, 1.0});
+    }
+    vtkPoints* pts = m_lines->GetPoints();
+    vtkCellArray* lines = m_lines->GetLines();
+    if (pts && lines) {
+        vtkIdType n = 0;
+        const vtkIdType* ids = nullptr;
+        for (lines->InitTraversal(); lines->GetNextCell(n, ids);) {
+            std::vector<double> xy;
+            for (vtkIdType k = 0; k < n; ++k) {
+                double p[3];
+                pts->GetPoint(ids[k], p);
+                xy.push_back(p[0]);
+                xy.push_back(p[1]);
+            }
+            figure.line(xy, fg, 3.0 * m_scale);
+        }
+    }
+    for (vtkTextActor* t : {m_bar_label.Get(), m_u_label.Get(), m_v_label.Get()}) {
+        const double* at = t->GetPosition();
+        figure.text(t->GetInput() ? t->GetInput() : "", at[0], at[1], t->GetTextProperty()->GetFontSize(), 0, fg);
+    }
+    figure.end_group();
+}
+
 }  // namespace packlab::gui

@@ -6,6 +6,8 @@
 #include <vtkSmartPointer.h>
 #include <vtkWeakPointer.h>
 
+#include "packlab/render/vector_figure.hpp"
+
 class vtkActor2D;
 class vtkCallbackCommand;
 class vtkObject;
@@ -34,6 +36,10 @@ public:
     int bar_x1() const { return m_x1; }
     int bar_y() const { return m_y; }
     QStringList axis_labels() const { return m_axes; }  // the in-plane axes: {right, up}
+
+    // The overlay as it stands (after attach or a render) as vector shapes on a figure of the
+    // renderer's pixels: the backing, the bar and axis arrows, their labels (slice export as SVG/PDF).
+    void append_to(render::Figure& figure) const;
 
 private:
     static void before_render(vtkObject* caller, unsigned long event, void* self, void* data);

@@ -235,15 +235,27 @@ long SliceWidget::pick_at(int x, int y) {
 int SliceWidget::view_width() const { return m_canvas->render_window()->GetSize()[0]; }
 int SliceWidget::view_height() const { return m_canvas->render_window()->GetSize()[1]; }
 
-std::size_t SliceWidget::export_png(const std::string& png_path, const SliceExportSize& size) const {
-    vtkRenderer* renderer = m_canvas->render_window()->GetRenderers()->GetFirstRenderer();
-    if (!m_has_scene || !m_frame || !renderer) throw UserError("export: the slice view shows no slab");
+render::SliceOptions SliceWidget::export_options() const {
     render::SliceOptions o = drawn_geometry();
     o.color_by = m_colors.color_by;
     o.values = m_colors.values;
     o.colormap = m_colors.colormap;
+    return o;
+}
+
+std::size_t SliceWidget::export_png(const std::string& png_path, const SliceExportSize& size) const {
+    vtkRenderer* renderer = m_canvas->render_window()->GetRenderers()->GetFirstRenderer();
+    if (!m_has_scene || !m_frame || !renderer) throw UserError("export: the slice view shows no slab");
     // The picked particle's outline is the view's, not the figure's: it is not exported.
-    return export_slice_png(*m_frame, o, renderer->GetActiveCamera(), view_width(), size, png_path);
+    return export_slice_png(*m_frame, export_options(), renderer->GetActiveCamera(), view_width(), size, png_path);
+}
+
+std::size_t SliceWidget::export_vector(const std::string& path, const SliceExportSize& size,
+                                       std::vector<std::string>& warnings) const {
+    vtkRenderer* renderer = m_canvas->render_window()->GetRenderers()->GetFirstRenderer();
+    if (!m_has_scene || !m_frame || !renderer) throw UserError("export: the slice view shows no slab");
+    return export_slice_vector(*m_frame, export_options(), renderer->GetActiveCamera(), view_width(), size, path,
+                               warnings);
 }
 
 void SliceWidget::set_info(const QString& text) { m_pick_info->setText(text); }

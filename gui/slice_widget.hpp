@@ -32,6 +32,8 @@ public:
     // geometry() as this view draws it: without the box's own scale bar (the overlay's replaces
     // it), which changes the margins and so where each particle lands.
     render::SliceOptions drawn_geometry() const;
+    // drawn_geometry() with the view's colouring: what an export draws.
+    render::SliceOptions export_options() const;
     // Draws `frame`; options come from geometry() plus the colouring fields of `colors`.
     // Returns the number of particles drawn (0 with a message when the slab is empty). The same
     // frame drawn again (a slider, the thickness, a resize) keeps the user's pan and zoom.
@@ -48,6 +50,9 @@ public:
     // The view as it is (slab, colours, pan and zoom, overlay) drawn again offscreen at `size` and
     // written to `png_path` (slice_export.hpp). UserError with nothing shown or a bad size.
     std::size_t export_png(const std::string& png_path, const SliceExportSize& size) const;
+    // The same as SVG or PDF (by `path`'s extension), vector circles (export_slice_vector);
+    // what the file shows differently from the PNG is appended to `warnings`.
+    std::size_t export_vector(const std::string& path, const SliceExportSize& size, std::vector<std::string>& warnings) const;
     // The view's size in pixels (an export keeps its aspect).
     int view_width() const;
     int view_height() const;

@@ -8,10 +8,14 @@ namespace packlab::headless {
 
 namespace {
 
-void add_size_options(CLI::App* sub, RenderArgs& args, const std::string& defaults) {
+void add_size_options(CLI::App* sub, RenderArgs& args, const std::string& defaults, bool vector = false) {
     sub->add_option("--width", args.width, "image width in pixels (default " + defaults + ")");
     sub->add_option("--height", args.height, "image height in pixels");
-    sub->add_option("-o,--output", args.output, "the PNG file to write")->required();
+    sub->add_option("-o,--output", args.output,
+                    vector ? "the file to write: *.png, or *.svg / *.pdf (vector circles; the page is WIDTH / DPI "
+                             "inches, 96 pixels per inch without --dpi)"
+                           : "the PNG file to write")
+        ->required();
     sub->add_option("--title", args.title, "title drawn above the image content");
 }
 
@@ -27,13 +31,13 @@ void add_slab_options(CLI::App* sub, RenderArgs& args) {
     sub->add_option("--style", args.style, "spheres (shaded, default) or disks (cross-sections in the slab)");
     sub->add_option("--colormap", args.colormap, "colour map for a per-particle value: viridis, plasma, coolwarm, gray");
     sub->add_option("--dpi", args.dpi,
-                    "print resolution recorded in the PNG (e.g. 300: --width 2126 is 180 mm wide in print)");
+                    "print resolution recorded in the PNG (e.g. 300: --width 2126 is 180 mm wide in print); the page size of an SVG or PDF");
 }
 
 }  // namespace
 
 CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
-    CLI::App* render = app.add_subcommand("render", "draw a slice, panel or chart as a PNG (no display needed)");
+    CLI::App* render = app.add_subcommand("render", "draw a slice, panel or chart as a PNG, a slice also as SVG or PDF (no display needed)");
     render->fallthrough();
     render->require_subcommand(1);
 
@@ -43,7 +47,7 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
         ->required()
         ->expected(1);
     add_slab_options(slice, args);
-    add_size_options(slice, args, "1024 x 1024");
+    add_size_options(slice, args, "1024 x 1024", true);
 
     CLI::App* panel = render->add_subcommand("panel", "slices of several packings side by side, with titles");
     panel->fallthrough();

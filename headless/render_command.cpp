@@ -26,7 +26,9 @@
 #include "packlab/render/image_file.hpp"
 #include "packlab/render/particle_values.hpp"
 #include "packlab/render/results_reader.hpp"
+#include "packlab/render/slice_figure.hpp"
 #include "packlab/render/slice_view.hpp"
+#include "packlab/render/vector_figure.hpp"
 
 namespace fs = std::filesystem;
 
@@ -41,17 +43,26 @@ int parse_axis(const std::string& axis) {
     throw UserError(fmt::format("--axis {}: the slab normal must be x, y or z", axis));
 }
 
-void check_png_path(const std::string& path) {
-    if (path.empty()) throw UserError("-o,--output FILE.png is required");
+// The output file: PNG, or also SVG and PDF where `vector` (render slice). One line naming the
+// file and what is allowed, before anything is read or drawn.
+void check_output_path(const std::string& path, bool vector) {
+    const char* allowed = vector ? "*.png, *.svg or *.pdf" : "*.png";
+    if (path.empty()) throw UserError(fmt::format("-o,--output FILE is required ({})", allowed));
     std::string ext = fs::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (ext != ".png") throw UserError(fmt::format("-o {}: the image is written as PNG; name it *.png", path));
+    if (ext != ".png" && !(vector && render::vector_format_of(path)))
+        throw UserError(vector ? fmt::format("-o {}: the slice is written as PNG, SVG or PDF, from the file's extension; "
+                                             "name it {}",
+                                             path, allowed)
+                               : fmt::format("-o {}: the image is written as PNG; name it *.png", path));
     std::error_code ec;
-    if (fs::is_directory(path, ec)) throw UserError(fmt::format("-o {}: is a folder; give a file name *.png", path));
+    if (fs::is_directory(path, ec)) throw UserError(fmt::format("-o {}: is a folder; give a file name {}", path, allowed));
     const fs::path parent = fs::path(path).parent_path();
     if (!parent.empty() && !fs::is_directory(parent, ec))
         throw UserError(fmt::format("-o {}: the folder {} does not exist", path, parent.string()));
 }
+
+void check_png_path(const std::string& path) { check_output_path(path, false); }
 
 Frame read_frame(const std::string& path, double box) {
     std::error_code ec;
@@ -164,7 +175,17 @@ int render_slice(const RenderArgs& a) {
     r.width = a.width != RenderArgs::unset ? a.width : 1024;
     // The box face is square: a width alone gives a square image.
     r.height = a.height != RenderArgs::unset ? a.height : r.width;
-    const std::size_t n = render_slice_png(r, a.output);
+    check_image_size(r.width, r.height);
+    check_output_path(a.output, true);
+    const Frame frame = read_frame(r.packing_path, r.box);
+    std::size_t n = 0;
+    if (const auto format = render::vector_format_of(a.output)) {
+        std::vector<std::string> warnings;
+        n = render_slice_vector(frame, r, *format, a.output, warnings);
+        for (const std::string& w : warnings) std::cerr << fmt::format("warning: {}: {}\n", a.output, w);
+    } else {
+        n = render_slice_png(frame, r, a.output);
+    }
     std::cout << fmt::format("wrote {} ({}x{}, {} particles drawn)\n", a.output, r.width, r.height, n);
     return 0;
 }
@@ -280,6 +301,19 @@ std::size_t render_slice_png(const Frame& frame, const SliceRequest& r, const st
     const std::size_t n = render::add_slice(renderer, frame, options);
     canvas.write_png(png_path, r.dpi);
     return n;
+}
+
+std::size_t render_slice_vector(const Frame& frame, const SliceRequest& r, render::VectorFormat format,
+                                const std::string& path, std::vector<std::string>& warnings) {
+    check_image_size(r.width, r.height);
+    const render::SliceOptions options = slice_options(r, frame);
+    if (render::particles_in_slab(frame, options).empty())
+        throw UserError(fmt::format("{}: the slab (axis {}, at {}, {} diameters thick) holds no particle",
+                                    r.packing_path, r.axis, r.at, r.thickness));
+    render::SliceFigure slice = render::slice_figure(frame, options, r.width, r.height, r.dpi);
+    warnings.insert(warnings.end(), slice.warnings.begin(), slice.warnings.end());
+    write_file_atomically(path, render::vector_bytes(slice.figure, format, &warnings));
+    return slice.drawn;
 }
 
 int render_command(const std::string& subcommand, const RenderArgs& args) {

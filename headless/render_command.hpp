@@ -7,6 +7,7 @@
 
 #include "packlab/metric.hpp"
 #include "packlab/render/chart.hpp"
+#include "packlab/render/vector_figure.hpp"
 #include "render_args.hpp"
 
 namespace packlab::headless {
@@ -31,6 +32,12 @@ struct SliceRequest {
 std::size_t render_slice_png(const SliceRequest& request, const std::string& png_path);
 // The same for a frame in memory (request.packing_path only names it in messages).
 std::size_t render_slice_png(const Frame& frame, const SliceRequest& request, const std::string& png_path);
+
+// The slice as SVG or PDF (render/slice_figure.hpp): vector circles, no GL context. Returns the
+// number drawn, as render_slice_png; what the vector file shows differently from the PNG is
+// appended to `warnings`. The file is written atomically (a failure leaves an existing one as it was).
+std::size_t render_slice_vector(const Frame& frame, const SliceRequest& request, render::VectorFormat format,
+                                const std::string& path, std::vector<std::string>& warnings);
 
 // A chart of `curves` as a PNG.
 void draw_chart_png(const std::vector<render::Curve>& curves, const render::ChartOptions& options, int width,

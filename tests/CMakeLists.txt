@@ -115,7 +115,7 @@ if(TARGET packlab_headless_backend)
   packlab_add_headless_test(test_offscreen)
   if(TARGET packlab_render)
     packlab_add_headless_test(test_render_cli)
-    target_link_libraries(test_render_cli PRIVATE packlab_render ZLIB::ZLIB)
+    target_link_libraries(test_render_cli PRIVATE packlab_render ZLIB::ZLIB VTK::IOXMLParser)
     add_dependencies(test_render_cli packlab coordination pore_size density_fluctuation packlab_test_plugins)
     # --color-by a test plugin's per-particle series (tests/plugins/fixtures/metrics.cpp).
     target_compile_definitions(test_render_cli PRIVATE PACKLAB_TEST_PLUGIN_ROOT="${PACKLAB_TEST_PLUGIN_ROOT}")

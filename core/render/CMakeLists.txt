@@ -11,6 +11,8 @@ add_library(packlab_render STATIC
   src/style.cpp
   src/image_file.cpp
   src/slice_view.cpp
+  src/slice_figure.cpp
+  src/vector_figure.cpp
   src/view3d.cpp
   src/chart.cpp
   src/study_charts.cpp

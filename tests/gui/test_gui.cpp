@@ -29,6 +29,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
+#include <QXmlStreamReader>
 #include <QToolButton>
 #include <vtkAxis.h>
 #include <vtkCamera.h>
@@ -924,6 +925,129 @@ private slots:
         QTest::mouseClick(ok, Qt::LeftButton);
         QTRY_VERIFY(QFile::exists(m_dir.filePath("dialog.png")));
         QCOMPARE(QImage(m_dir.filePath("dialog.png")).width(), 640);
+    }
+
+    // The slice as SVG from the Export dialog (issue 15), and as PDF: vector circles, one per
+    // entry of the slab the view draws (render::particles_in_slab, periodic images included), where
+    // the view's camera puts them (pixel x = (u - u_min) / du * W over the camera's rectangle); the
+    // view's overlay (scale bar, axes) comes along as shapes and text; zooming the view 2x doubles
+    // each circle's distance from the page's centre; the flat spheres are said in a warning; a
+    // bad extension is refused with its reason and leaves the file as it was.
+    void slice_exports_svg_and_pdf_from_the_dialog() {
+        auto w = window_with(m_packing_a);
+        w->show_tab("Slice");
+        QTest::qWait(50);
+        auto* slice = w->slice();
+        struct Circle {
+            long index;
+            double cx, cy, r;
+        };
+        struct Svg {
+            double width = 0, height = 0;
+            std::vector<Circle> circles;
+            QStringList overlay_text;
+        };
+        auto read_svg = [](const QString& path) {
+            Svg out;
+            QFile f(path);
+            if (!f.open(QIODevice::ReadOnly)) return out;
+            QXmlStreamReader xml(&f);
+            QString group;
+            while (!xml.atEnd()) {
+                xml.readNext();
+                if (xml.isStartElement()) {
+                    const auto a = xml.attributes();
+                    if (xml.name() == QLatin1String("svg")) {
+                        const QStringList box = a.value("viewBox").toString().split(' ');
+                        if (box.size() == 4) out.width = box[2].toDouble(), out.height = box[3].toDouble();
+                    } else if (xml.name() == QLatin1String("g")) {
+                        group = a.value("id").toString();
+                    } else if (xml.name() == QLatin1String("circle") && group == "particles") {
+                        out.circles.push_back({a.value("data-index").toLong(), a.value("cx").toDouble(),
+                                               a.value("cy").toDouble(), a.value("r").toDouble()});
+                    } else if (xml.name() == QLatin1String("text") && group == "overlay") {
+                        out.overlay_text << xml.readElementText();
+                    }
+                } else if (xml.isEndElement() && xml.name() == QLatin1String("g")) {
+                    group.clear();
+                }
+            }
+            if (xml.hasError()) out.width = -1;  // not well-formed XML
+            return out;
+        };
+        // From the dialog: 800 px wide, the file's extension says SVG.
+        QTest::mouseClick(slice->findChild<QToolButton*>("slice_export"), Qt::LeftButton);
+        gui::SliceExportDialog* dialog = nullptr;
+        QTRY_VERIFY((dialog = w->findChild<gui::SliceExportDialog*>("slice_export_dialog")) != nullptr);
+        auto* ok = dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
+        dialog->findChild<QComboBox*>("export_unit")->setCurrentText("px");
+        dialog->findChild<QDoubleSpinBox*>("export_width")->setValue(800);
+        dialog->findChild<QLineEdit*>("export_path")->setText(m_dir.filePath("slice.jpg"));
+        QVERIFY2(!ok->isEnabled() && dialog->size_label()->text().contains("*.svg"), qPrintable(dialog->size_label()->text()));
+        const QString path = m_dir.filePath("dialog.svg");
+        dialog->findChild<QLineEdit*>("export_path")->setText(path);
+        QVERIFY(ok->isEnabled());
+        QTest::mouseClick(ok, Qt::LeftButton);
+        QTRY_VERIFY(QFile::exists(path));
+        const Svg svg = read_svg(path);
+        QCOMPARE(svg.width, 800.0);
+        QCOMPARE(svg.height, double(std::lround(800.0 * slice->view_height() / slice->view_width())));
+        const render::SliceOptions o = slice->export_options();
+        const auto slab = render::particles_in_slab(w->current_document()->frame, o);
+        QCOMPARE(svg.circles.size(), slab.size());
+        vtkRenderer* renderer = slice->canvas()->render_window()->GetRenderers()->GetFirstRenderer();
+        vtkCamera* camera = renderer->GetActiveCamera();
+        double focal[3];
+        camera->GetFocalPoint(focal);
+        const double half_v = camera->GetParallelScale(), half_u = half_v * svg.width / svg.height;
+        const double k = svg.height / (2.0 * half_v);
+        for (const Circle& c : svg.circles) {
+            bool found = false;
+            for (const auto& p : slab) {
+                if (static_cast<long>(p.index) != c.index) continue;
+                const double x = (p.u - (focal[0] - half_u)) * k, y = svg.height - (p.v - (focal[1] - half_v)) * k;
+                found = found || (std::abs(c.cx - x) < 2e-3 && std::abs(c.cy - y) < 2e-3 && std::abs(c.r - p.radius * k) < 2e-3);
+            }
+            QVERIFY2(found, qPrintable(QString("circle of particle %1 at %2, %3 is not a slab entry").arg(c.index).arg(c.cx).arg(c.cy)));
+        }
+        // The overlay: its scale bar text and the in-plane axis names.
+        QVERIFY2(!svg.overlay_text.isEmpty() && svg.overlay_text[0].contains("d_S"), qPrintable(svg.overlay_text.join("|")));
+        QVERIFY2(svg.overlay_text.size() == 3 && svg.overlay_text[1] == "x" && svg.overlay_text[2] == "y",
+                 qPrintable(svg.overlay_text.join("|")));
+        if (o.style == render::SliceOptions::Style::spheres)
+            QVERIFY2(w->last_export_warnings().join(" ").contains("flat circles"), qPrintable(w->last_export_warnings().join("|")));
+
+        // Zoomed 2x about the focal point: every circle twice as far from the page's centre.
+        camera->Zoom(2.0);
+        slice->canvas()->snapshot();
+        const QString zoomed = m_dir.filePath("zoomed.svg");
+        QVERIFY2(w->export_slice(zoomed, 800.0, "px", 0.0), qPrintable(w->last_error()));
+        const Svg z = read_svg(zoomed);
+        QCOMPARE(z.circles.size(), svg.circles.size());
+        for (std::size_t j = 0; j < z.circles.size(); ++j) {
+            QCOMPARE(z.circles[j].index, svg.circles[j].index);
+            QVERIFY(std::abs((z.circles[j].cx - 0.5 * z.width) - 2.0 * (svg.circles[j].cx - 0.5 * svg.width)) < 5e-3);
+            QVERIFY(std::abs(z.circles[j].r - 2.0 * svg.circles[j].r) < 5e-3);
+        }
+
+        // PDF: a PDF document with a page of 85 mm (240.94 pt) and one closed path per circle.
+        const QString pdf = m_dir.filePath("slice.pdf");
+        QVERIFY2(w->export_slice(pdf, 85.0, "mm", 300.0), qPrintable(w->last_error()));
+        QFile pf(pdf);
+        QVERIFY(pf.open(QIODevice::ReadOnly));
+        const QByteArray bytes = pf.readAll();
+        QVERIFY(bytes.startsWith("%PDF-1.") && bytes.endsWith("%%EOF\n"));
+        QVERIFY(bytes.count(" c\nh\n") >= static_cast<int>(slab.size()));
+
+        // A bad extension: refused in one line naming the file, the file as it was.
+        const QString bad = m_dir.filePath("slice.eps");
+        { QFile f(bad); QVERIFY(f.open(QIODevice::WriteOnly)); f.write("keep"); }
+        QVERIFY(!w->export_slice(bad, 800.0, "px", 0.0));
+        QVERIFY2(w->last_error().contains("slice.eps") && w->last_error().contains("*.svg") && !w->last_error().contains('\n'),
+                 qPrintable(w->last_error()));
+        QFile bf(bad);
+        QVERIFY(bf.open(QIODevice::ReadOnly));
+        QCOMPARE(bf.readAll(), QByteArray("keep"));
     }
 
     void view3d_fits_the_box_and_outlines_the_pick() {

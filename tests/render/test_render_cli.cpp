@@ -5,6 +5,8 @@
 #include <vtkImageData.h>
 #include <vtkPNGReader.h>
 #include <vtkSmartPointer.h>
+#include <vtkXMLDataElement.h>
+#include <vtkXMLUtilities.h>
 
 #include <algorithm>
 #include <array>
@@ -821,4 +823,234 @@ TEST(RenderCli, ColourByAMetricOfAPluginGivenWithPlugin) {
     EXPECT_NE(slurp(dir / "stderr.txt").find("no metric 'test_count' is loaded"), std::string::npos)
         << slurp(dir / "stderr.txt");
     EXPECT_FALSE(fs::exists(dir / "none.png"));
+}
+
+// ---- The slice as SVG and PDF (issue 15): vector circles, written by packlab (slice_figure.hpp).
+
+namespace {
+
+// known_packing plus particles whose drawn disks reach past the in-plane edges, so that the slab
+// has periodic images (one at an edge: 2 entries; one at a corner: 4).
+packlab::Packing packing_with_images() {
+    packlab::Packing p = known_packing();
+    std::int64_t id = static_cast<std::int64_t>(p.particles.size()) + 1;
+    p.particles.push_back({id++, 0, 0.2, 5.0, 5.2, 0.5, 0.0});
+    p.particles.push_back({id++, 1, 9.9, 9.8, 4.9, 0.5, 0.0});
+    return p;
+}
+
+struct SvgCircle {
+    long index;
+    double cx, cy, r;
+    std::string fill;
+};
+
+// The <circle>s of the SVG's particles group (vtkXMLUtilities: expat, a real XML parser; a file
+// that is not well-formed XML gives null and fails the test).
+std::vector<SvgCircle> svg_particles(const fs::path& svg, double* width = nullptr, double* height = nullptr) {
+    vtkSmartPointer<vtkXMLDataElement> root;
+    root.TakeReference(vtkXMLUtilities::ReadElementFromFile(svg.string().c_str()));
+    EXPECT_TRUE(root) << svg << " is not well-formed XML";
+    if (!root) return {};
+    EXPECT_STREQ(root->GetName(), "svg");
+    double box[4] = {0, 0, 0, 0};
+    EXPECT_EQ(root->GetVectorAttribute("viewBox", 4, box), 4);
+    if (width) *width = box[2];
+    if (height) *height = box[3];
+    std::vector<SvgCircle> out;
+    vtkXMLDataElement* group = root->FindNestedElementWithNameAndAttribute("g", "id", "particles");
+    EXPECT_TRUE(group) << "no <g id=\"particles\">";
+    if (!group) return out;
+    for (int k = 0; k < group->GetNumberOfNestedElements(); ++k) {
+        vtkXMLDataElement* c = group->GetNestedElement(k);
+        EXPECT_STREQ(c->GetName(), "circle");
+        SvgCircle s{};
+        c->GetScalarAttribute("data-index", s.index);
+        c->GetScalarAttribute("cx", s.cx);
+        c->GetScalarAttribute("cy", s.cy);
+        c->GetScalarAttribute("r", s.r);
+        s.fill = c->GetAttribute("fill") ? c->GetAttribute("fill") : "";
+        out.push_back(s);
+    }
+    return out;
+}
+
+std::string hex_of(const packlab::render::Rgb& c) {
+    const auto b = to255(c);
+    return fmt::format("#{:02x}{:02x}{:02x}", b[0], b[1], b[2]);
+}
+
+// The number in "wrote FILE (WxH, N particles drawn)".
+long drawn_of(const std::string& out) {
+    const auto at = out.find(" particles drawn");
+    if (at == std::string::npos) return -1;
+    const auto comma = out.rfind(", ", at);
+    return std::stol(out.substr(comma + 2, at - comma - 2));
+}
+
+}  // namespace
+
+TEST(RenderCli, SliceAsSvgHoldsOneCirclePerSlabEntryWhereTheSliceGeometryPutsIt) {
+    const fs::path dir = fresh("svg");
+    const std::string packing = (dir / "images.packing").string();
+    packlab::write_packing(packing, packing_with_images());
+    const packlab::Frame frame = packlab::frame_from_packing(packlab::read_packing(packing));
+    for (const std::string style : {"disks", "spheres"}) {
+        SCOPED_TRACE(style);
+        // 900 x 600: not square, so slice_rect widens the u range and a swapped axis would show.
+        const fs::path svg = dir / ("slice-" + style + ".svg");
+        ASSERT_EQ(run("render slice " + packing + " --style " + style + " --width 900 --height 600 -o " + svg.string(), dir), 0)
+            << slurp(dir / "stderr.txt");
+        const long drawn_svg = drawn_of(slurp(dir / "stdout.txt"));
+        const std::string err = slurp(dir / "stderr.txt");
+        // Spheres lose their shading in a vector file: said in one warning line, never silently.
+        EXPECT_EQ(err.find("warning: ") != std::string::npos && err.find("flat circles") != std::string::npos,
+                  style == "spheres")
+            << err;
+        ASSERT_EQ(run("render slice " + packing + " --style " + style + " --width 900 --height 600 -o " +
+                          (dir / "same.png").string(),
+                      dir),
+                  0);
+        // The PNG path draws the same number of entries.
+        EXPECT_EQ(drawn_svg, drawn_of(slurp(dir / "stdout.txt")));
+
+        // Expected: every entry of particles_in_slab (the slice geometry, periodic images included),
+        // mapped by slice_rect as slice_figure.hpp states: x = (u - u_min) / du * W, y from the top.
+        packlab::render::SliceOptions o;
+        o.style = style == "disks" ? packlab::render::SliceOptions::Style::disks : packlab::render::SliceOptions::Style::spheres;
+        const auto slab = packlab::render::particles_in_slab(frame, o);
+        const auto rect = packlab::render::slice_rect(frame, o, 900.0 / 600.0);
+        double W = 0, H = 0;
+        std::vector<SvgCircle> circles = svg_particles(svg, &W, &H);
+        EXPECT_EQ(W, 900.0);
+        EXPECT_EQ(H, 600.0);
+        ASSERT_EQ(circles.size(), slab.size());
+        EXPECT_EQ(static_cast<long>(circles.size()), drawn_svg);
+        // 5 members of the slab (known) + 2 at the edge + 4 at the corner.
+        EXPECT_EQ(slab.size(), 5u + 2u + 4u);
+        const double k = H / (rect.v_max - rect.v_min);
+        std::vector<bool> matched(slab.size(), false);
+        for (const SvgCircle& c : circles) {
+            bool found = false;
+            for (std::size_t j = 0; j < slab.size() && !found; ++j) {
+                const auto& p = slab[j];
+                const double x = (p.u - rect.u_min) / (rect.u_max - rect.u_min) * W;
+                const double y = H - (p.v - rect.v_min) / (rect.v_max - rect.v_min) * H;
+                if (matched[j] || static_cast<long>(p.index) != c.index) continue;
+                // The file has 3 decimals.
+                if (std::abs(c.cx - x) < 2e-3 && std::abs(c.cy - y) < 2e-3 && std::abs(c.r - p.radius * k) < 2e-3) {
+                    matched[j] = found = true;
+                    EXPECT_EQ(c.fill, hex_of(packlab::render::palette_color(frame.species[p.index])));
+                }
+            }
+            EXPECT_TRUE(found) << "circle of particle " << c.index << " at " << c.cx << ", " << c.cy << " r " << c.r
+                               << " is not an entry of the slab";
+        }
+        // Painter's order: farthest first (disks by w, spheres by their nearest point w + r).
+        std::vector<double> depth;
+        for (const SvgCircle& c : circles)
+            for (const auto& p : slab)
+                if (static_cast<long>(p.index) == c.index) {
+                    depth.push_back(style == "disks" ? p.w : p.w + p.radius);
+                    break;
+                }
+        EXPECT_TRUE(std::is_sorted(depth.begin(), depth.end()));
+    }
+    // The disks' radii are the slab's cross-sections: particle 5 (|w| = 1.8, half-thickness 1.5)
+    // is drawn with sqrt(0.5^2 - 0.3^2) = 0.4, not 0.5 (METHOD.md section 5).
+    const std::vector<SvgCircle> disks = svg_particles(dir / "slice-disks.svg");
+    const std::vector<SvgCircle> spheres = svg_particles(dir / "slice-spheres.svg");
+    auto radius_of = [](const std::vector<SvgCircle>& cs, long index) {
+        for (const auto& c : cs)
+            if (c.index == index) return c.r;
+        return -1.0;
+    };
+    EXPECT_NEAR(radius_of(disks, 4) / radius_of(spheres, 4), 0.4 / 0.5, 1e-4);
+    EXPECT_NEAR(radius_of(disks, 0) / radius_of(spheres, 0), 1.0, 1e-9);
+}
+
+TEST(RenderCli, SliceAsSvgHasItsPrintSizeAndTheColourBarOfAValue) {
+    const fs::path dir = fresh("svg_size");
+    const std::string packing = (dir / "known.packing").string();
+    packlab::Packing p = known_packing();
+    for (std::size_t i = 0; i < p.particles.size(); ++i) p.particles[i].radius = 0.4 + 0.02 * static_cast<double>(i);
+    packlab::write_packing(packing, p);
+    // 1200 px at 300 dpi is 4 in = 101.6 mm on the page.
+    ASSERT_EQ(run("render slice " + packing + " --color-by radius --width 1200 --dpi 300 -o " + (dir / "r.svg").string(), dir), 0)
+        << slurp(dir / "stderr.txt");
+    vtkSmartPointer<vtkXMLDataElement> root;
+    root.TakeReference(vtkXMLUtilities::ReadElementFromFile((dir / "r.svg").string().c_str()));
+    ASSERT_TRUE(root);
+    EXPECT_STREQ(root->GetAttribute("width"), "101.6mm");
+    EXPECT_STREQ(root->GetAttribute("height"), "101.6mm");
+    // Coloured by radius: a colour bar (bands and labels), no species legend; each circle has the
+    // colour map's colour at its radius over [min, max] (viridis: its ends at the extremes).
+    EXPECT_TRUE(root->FindNestedElementWithNameAndAttribute("g", "id", "color_bar"));
+    EXPECT_FALSE(root->FindNestedElementWithNameAndAttribute("g", "id", "legend"));
+    const packlab::Frame frame = packlab::frame_from_packing(packlab::read_packing(packing));
+    double lo = 1e9, hi = -1e9;
+    for (double r : frame.radius) lo = std::min(lo, r), hi = std::max(hi, r);
+    for (const SvgCircle& c : svg_particles(dir / "r.svg"))
+        EXPECT_EQ(c.fill, hex_of(packlab::render::colormap_color("viridis", (frame.radius[c.index] - lo) / (hi - lo))))
+            << c.index;
+}
+
+TEST(RenderCli, SliceAsPdfIsAPdfWithOneCirclePathPerSlabEntry) {
+    const fs::path dir = fresh("pdf");
+    const std::string packing = (dir / "images.packing").string();
+    packlab::write_packing(packing, packing_with_images());
+    ASSERT_EQ(run("render slice " + packing + " --style disks --width 1004 --dpi 300 -o " + (dir / "s.pdf").string(), dir), 0)
+        << slurp(dir / "stderr.txt");
+    const long drawn = drawn_of(slurp(dir / "stdout.txt"));
+    const std::string pdf = slurp(dir / "s.pdf");
+    ASSERT_EQ(pdf.rfind("%PDF-1.", 0), 0u);
+    EXPECT_EQ(pdf.substr(pdf.size() - 6), "%%EOF\n");
+    // The cross-reference table points at each object ("N 0 obj"), as a reader needs it to.
+    const auto startxref = pdf.rfind("startxref\n");
+    ASSERT_NE(startxref, std::string::npos);
+    const std::size_t xref = std::stoul(pdf.substr(startxref + 10));
+    ASSERT_EQ(pdf.compare(xref, 5, "xref\n"), 0);
+    std::istringstream table(pdf.substr(xref + 5));
+    int first = 0, count = 0;
+    table >> first >> count;
+    ASSERT_GE(count, 5);
+    for (int n = 0; n < count; ++n) {
+        std::string offset, gen, kind;
+        table >> offset >> gen >> kind;
+        if (n == 0) continue;
+        EXPECT_EQ(pdf.compare(std::stoul(offset), std::to_string(n).size() + 6, std::to_string(n) + " 0 obj"), 0) << n;
+    }
+    // The page: 1004 px at 300 dpi = 240.96 pt wide (a 72 pt inch).
+    EXPECT_NE(pdf.find("/MediaBox [0 0 240.96 240.96]"), std::string::npos);
+    // One closed four-Bezier path per slab entry, plus the two species of the legend.
+    std::size_t closes = 0;
+    for (std::size_t at = pdf.find(" c\nh\n"); at != std::string::npos; at = pdf.find(" c\nh\n", at + 1)) ++closes;
+    EXPECT_EQ(static_cast<long>(closes), drawn + 2);
+    EXPECT_EQ(drawn, 11);
+    EXPECT_GT(pdf.size(), 2000u);
+}
+
+TEST(RenderCli, SliceToAnUnknownExtensionIsOneLineExitTwoAndTheFileUntouched) {
+    const fs::path dir = fresh("bad_ext");
+    const std::string packing = (dir / "known.packing").string();
+    packlab::write_packing(packing, known_packing());
+    for (const char* name : {"slice.jpg", "slice.eps", "slice"}) {
+        SCOPED_TRACE(name);
+        const fs::path out = dir / name;
+        { std::ofstream(out) << "keep me"; }
+        EXPECT_EQ(run("render slice " + packing + " -o " + out.string(), dir), 2);
+        const std::string err = slurp(dir / "stderr.txt");
+        EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+        EXPECT_NE(err.find(out.string()), std::string::npos) << err;
+        EXPECT_NE(err.find("*.png, *.svg or *.pdf"), std::string::npos) << err;
+        EXPECT_EQ(slurp(out), "keep me");
+    }
+    // A vector file that exists is left as it was when the slice cannot be drawn (empty slab).
+    const fs::path svg = dir / "kept.svg";
+    { std::ofstream(svg) << "old"; }
+    EXPECT_EQ(run("render slice " + packing + " --at 0.0 --thickness 0.1 -o " + svg.string(), dir), 2);
+    EXPECT_EQ(slurp(svg), "old");
+    // render panel stays PNG and says so.
+    EXPECT_EQ(run("render panel " + packing + " " + packing + " -o " + (dir / "p.svg").string(), dir), 2);
+    EXPECT_NE(slurp(dir / "stderr.txt").find("name it *.png"), std::string::npos);
 }

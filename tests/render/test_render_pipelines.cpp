@@ -15,6 +15,7 @@
 #include "packlab/render/results_reader.hpp"
 #include "packlab/render/slice_view.hpp"
 #include "packlab/render/style.hpp"
+#include "packlab/render/vector_figure.hpp"
 #include "packlab/render/study_charts.hpp"
 #include "packlab/render/view3d.hpp"
 #include "packlab/result_io.hpp"
@@ -847,4 +848,33 @@ TEST(StudyCharts, SeriesAveragedOverSeedsOrDrawnRunByRunOnDifferentGrids) {
     EXPECT_EQ(c.curves[4].x.size(), 11u);
     EXPECT_EQ(c.options.x_label, "r / r_S");  // the series' own axes
     fs::remove_all(dir);
+}
+
+// The vector writers (vector_figure.hpp): the format from the extension, text escaped for each
+// format, and what PDF's standard fonts cannot show said in a warning, never silently.
+TEST(VectorFigure, FormatFromTheExtensionAndTextEscapedPerFormat) {
+    using packlab::render::VectorFormat;
+    EXPECT_EQ(packlab::render::vector_format_of("a/b.SVG"), VectorFormat::svg);
+    EXPECT_EQ(packlab::render::vector_format_of("b.pdf"), VectorFormat::pdf);
+    EXPECT_FALSE(packlab::render::vector_format_of("b.png"));
+    EXPECT_FALSE(packlab::render::vector_format_of("svg"));
+    packlab::render::Figure f;
+    f.width = 200, f.height = 100;
+    f.text("a<b & (c) \\ 2.5 \xc2\xb5m", 10, 50, 12, 0, {0, 0, 0});
+    const std::string svg = packlab::render::svg_bytes(f);
+    EXPECT_NE(svg.find(">a&lt;b &amp; (c) \\ 2.5 \xc2\xb5m</text>"), std::string::npos) << svg;
+    // y down in SVG: the text's middle at 100 - 50, its baseline 0.35 font sizes lower.
+    EXPECT_NE(svg.find("y=\"54.2\""), std::string::npos) << svg;
+    std::vector<std::string> warnings;
+    const std::string pdf = packlab::render::pdf_bytes(f, &warnings);
+    // PDF strings escape ( ) and \; the micro sign (two UTF-8 bytes) becomes one '?'.
+    EXPECT_NE(pdf.find("(a<b & \\(c\\) \\\\ 2.5 ?m) Tj"), std::string::npos) << pdf;
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("'?'"), std::string::npos);
+    // Without such characters, no warning; 200 px at 96 per inch = 150 pt.
+    f.elements.clear();
+    f.text("plain", 10, 50, 12, 1, {0, 0, 0});
+    warnings.clear();
+    EXPECT_NE(packlab::render::pdf_bytes(f, &warnings).find("/MediaBox [0 0 150 75]"), std::string::npos);
+    EXPECT_TRUE(warnings.empty());
 }

@@ -6,6 +6,7 @@
 #include <vtkSmartPointer.h>
 
 #include "packlab/metric.hpp"
+#include "packlab/render/slice_view.hpp"
 #include "packlab/render/style.hpp"
 
 class vtkActor;
@@ -33,9 +34,19 @@ vtkSmartPointer<vtkLookupTable> make_lut(const std::string& colormap, double lo,
 // The colour bar's map and labels for `values` over [lo, hi] (value_range's): integer values
 // spanning at most 20 get one colour per value, each labelled (contacts); a single value (all
 // particles alike, e.g. monodisperse radii) gets one colour and one label; anything else the
-// continuous map with 5 labels.
+// continuous map with 5 labels. Pure data, so the VTK bar and the vector slice draw the same one.
+struct ColorBarScale {
+    std::vector<Rgb> table;          // colours, from table_lo (first) to table_hi (last)
+    double table_lo = 0.0, table_hi = 1.0;
+    std::vector<double> labels;      // the labelled values; empty: 5 evenly spaced over [table_lo, table_hi]
+    std::string label_format;        // printf format of a label
+};
+ColorBarScale color_bar_scale(const std::string& colormap, const std::vector<double>& values, double lo, double hi);
+// color_bar_scale applied to VTK's scalar bar.
 void set_color_bar_scale(vtkScalarBarActor* bar, const std::string& colormap, const std::vector<double>& values,
                          double lo, double hi);
+// The text of a colour-bar label as VTK's printf formats it, without padding.
+std::string format_color_bar_label(const std::string& format, double value);
 // The distinct species present, ascending.
 std::vector<int> species_present(const Frame& frame);
 std::string species_name(const Frame& frame, int s);
@@ -47,6 +58,14 @@ vtkSmartPointer<vtkActor> sphere_actor(vtkPoints* points, vtkFloatArray* radius,
                                        vtkCellArray* verts);
 // A field as a number; UserError "PATH:LINE: 'FIELD' in column 'COLUMN' is not a number".
 double csv_number(const std::string& path, int line, const std::string& field, const std::string& column);
+// Margins of the slice around the box face, fractions of L (room for the title, scale bar, colour
+// bar or legend); slice_rect frames them.
+struct Margins {
+    double left, right, bottom, top;
+};
+Margins slice_margins(const Frame& frame, const SliceOptions& o);
+// Whether the slice draws a species legend (colour by species: every species present, one too).
+bool slice_has_legend(const Frame& frame, const SliceOptions& o);
 // Pixel size of the renderer's viewport (0, 0 when it has no window or the window no size).
 std::pair<int, int> viewport_pixels(vtkRenderer* renderer);
 

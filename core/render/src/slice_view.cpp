@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fmt/format.h>
 #include <set>
 
@@ -78,8 +79,7 @@ vtkSmartPointer<vtkLookupTable> make_lut(const std::string& colormap, double lo,
     return lut;
 }
 
-void set_color_bar_scale(vtkScalarBarActor* bar, const std::string& colormap, const std::vector<double>& values,
-                         double lo, double hi) {
+ColorBarScale color_bar_scale(const std::string& colormap, const std::vector<double>& values, double lo, double hi) {
     bool integers = true, single = true;
     double first = NAN;
     for (double v : values) {
@@ -88,41 +88,58 @@ void set_color_bar_scale(vtkScalarBarActor* bar, const std::string& colormap, co
         if (std::isnan(first)) first = v;
         single = single && v == first;
     }
-    vtkNew<vtkDoubleArray> labels;
+    ColorBarScale s;
     if (!std::isnan(first) && single) {
         // One value: one colour (the map's middle, where particle_color puts it) and its label,
         // not five labels that differ in the last digit of value_range's padding.
-        auto lut = vtkSmartPointer<vtkLookupTable>::New();
-        lut->SetNumberOfTableValues(1);
-        lut->SetTableRange(lo, hi);
-        const Rgb c = colormap_color(colormap, 0.5);
-        lut->SetTableValue(0, c[0], c[1], c[2], 1.0);
-        bar->SetLookupTable(lut);
-        labels->InsertNextValue(first);
-        bar->SetLabelFormat("%-#6.3g");
+        s.table = {colormap_color(colormap, 0.5)};
+        s.table_lo = lo, s.table_hi = hi;
+        s.labels = {first};
+        s.label_format = "%-#6.3g";
     } else if (!std::isnan(first) && integers && hi - lo >= 1.0 && hi - lo <= 20.0) {
         // One colour per integer, centred on it: particle_color's (v - lo) / (hi - lo) at v = lo + k
         // is the table's k / (n - 1), so the bar and the particles agree.
         const int n = static_cast<int>(std::lround(hi - lo)) + 1;
-        auto lut = vtkSmartPointer<vtkLookupTable>::New();
-        lut->SetNumberOfTableValues(n);
-        lut->SetTableRange(lo - 0.5, hi + 0.5);
-        for (int k = 0; k < n; ++k) {
-            const Rgb c = colormap_color(colormap, k / double(n - 1));
-            lut->SetTableValue(k, c[0], c[1], c[2], 1.0);
-        }
-        bar->SetLookupTable(lut);
+        for (int k = 0; k < n; ++k) s.table.push_back(colormap_color(colormap, k / double(n - 1)));
+        s.table_lo = lo - 0.5, s.table_hi = hi + 0.5;
         const int every = n > 11 ? 2 : 1;
-        for (int k = 0; k < n; k += every) labels->InsertNextValue(lo + k);
-        bar->SetLabelFormat("%.0f");
+        for (int k = 0; k < n; k += every) s.labels.push_back(lo + k);
+        s.label_format = "%.0f";
     } else {
-        bar->SetLookupTable(make_lut(colormap, lo, hi));
+        const int n = 256;
+        for (int k = 0; k < n; ++k) s.table.push_back(colormap_color(colormap, k / double(n - 1)));
+        s.table_lo = lo, s.table_hi = hi;
+        s.label_format = "%-#6.3g";
+    }
+    return s;
+}
+
+void set_color_bar_scale(vtkScalarBarActor* bar, const std::string& colormap, const std::vector<double>& values,
+                         double lo, double hi) {
+    const ColorBarScale s = color_bar_scale(colormap, values, lo, hi);
+    auto lut = vtkSmartPointer<vtkLookupTable>::New();
+    lut->SetNumberOfTableValues(static_cast<vtkIdType>(s.table.size()));
+    lut->SetTableRange(s.table_lo, s.table_hi);
+    for (std::size_t k = 0; k < s.table.size(); ++k)
+        lut->SetTableValue(static_cast<vtkIdType>(k), s.table[k][0], s.table[k][1], s.table[k][2], 1.0);
+    bar->SetLookupTable(lut);
+    bar->SetLabelFormat(s.label_format.c_str());
+    if (s.labels.empty()) {
         bar->SetNumberOfLabels(5);
-        bar->SetLabelFormat("%-#6.3g");
         return;
     }
+    vtkNew<vtkDoubleArray> labels;
+    for (double v : s.labels) labels->InsertNextValue(v);
     bar->SetUseCustomLabels(true);
     bar->SetCustomLabels(labels);
+}
+
+std::string format_color_bar_label(const std::string& format, double value) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, format.c_str(), value);
+    std::string s = buf;
+    const auto b = s.find_first_not_of(' '), e = s.find_last_not_of(' ');
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
 }
 
 std::vector<int> species_present(const Frame& frame) {
@@ -155,6 +172,20 @@ std::pair<int, int> viewport_pixels(vtkRenderer* renderer) {
     renderer->GetViewport(vp);
     return {static_cast<int>(std::lround((vp[2] - vp[0]) * size[0])),
             static_cast<int>(std::lround((vp[3] - vp[1]) * size[1]))};
+}
+
+// Coloured by species, every species present is named, one too (a finished VEM packing has only
+// "structural"), as in the 3D view (view3d.cpp): a colour is never left unexplained.
+bool slice_has_legend(const Frame& frame, const SliceOptions& o) {
+    return o.color_by == "species" && !species_present(frame).empty();
+}
+
+Margins slice_margins(const Frame& frame, const SliceOptions& o) {
+    Margins m{0.05, 0.05, 0.05, 0.05};
+    if (!o.title.empty()) m.top = 0.12;
+    if (o.scale_bar) m.bottom = 0.12;
+    if ((o.color_by != "species" && o.color_bar) || slice_has_legend(frame, o)) m.right = 0.34;
+    return m;
 }
 
 vtkSmartPointer<vtkActor> sphere_actor(vtkPoints* points, vtkFloatArray* radius, vtkUnsignedCharArray* colors,
@@ -197,23 +228,9 @@ void check_options(const Frame& frame, const SliceOptions& o) {
 // picked particle 1.1 L, the mask over the periodic images outside the face 1.2 L, overlays 1.3 L.
 constexpr double outline_depth = 1.1, mask_depth = 1.2, overlay_depth = 1.3;
 
-// Coloured by species, every species present is named, one too (a finished VEM packing has only
-// "structural"), as in the 3D view (view3d.cpp): a colour is never left unexplained.
-bool has_legend(const Frame& frame, const SliceOptions& o) {
-    return o.color_by == "species" && !detail::species_present(frame).empty();
-}
-
-// Margins around the box face, as fractions of L.
-struct Margins {
-    double left, right, bottom, top;
-};
-Margins margins(const Frame& frame, const SliceOptions& o) {
-    Margins m{0.05, 0.05, 0.05, 0.05};
-    if (!o.title.empty()) m.top = 0.12;
-    if (o.scale_bar) m.bottom = 0.12;
-    if ((o.color_by != "species" && o.color_bar) || has_legend(frame, o)) m.right = 0.34;
-    return m;
-}
+using detail::Margins;
+bool has_legend(const Frame& frame, const SliceOptions& o) { return detail::slice_has_legend(frame, o); }
+Margins margins(const Frame& frame, const SliceOptions& o) { return detail::slice_margins(frame, o); }
 
 double coord(const Frame& f, int axis, std::size_t i) { return axis == 0 ? f.x[i] : axis == 1 ? f.y[i] : f.z[i]; }
 
