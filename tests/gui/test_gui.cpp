@@ -345,6 +345,21 @@ private slots:
         QVERIFY2(info.contains(QString("nu (voronoi) %1").arg(nu, 0, 'g', 4)), qPrintable(info));
         QVERIFY2(info.contains("volume_m3 (voronoi)"), qPrintable(info));
         QVERIFY(!info.contains("n/a"));
+        // coordination counts species 0 only (its README): a species-0 particle shows its contact
+        // number, a species-1 particle "no value" (its series has no row for it), not "nan" or 0.
+        compute_metric_in(*w, "coordination");
+        const Frame& f = w->current_document()->frame;
+        const auto first_of = [&](int species) {
+            return static_cast<long>(std::find(f.species.begin(), f.species.end(), species) - f.species.begin());
+        };
+        const auto label = [&] { return w->view3d()->findChild<QLabel*>("pick_info")->text(); };
+        emit w->view3d()->particle_picked(first_of(1));
+        QVERIFY2(label().contains("contacts no value"), qPrintable(label()));
+        QVERIFY2(!label().contains("nan"), qPrintable(label()));
+        const long s0 = first_of(0);
+        emit w->view3d()->particle_picked(s0);
+        const double z = w->current_document()->values_of("coordination/contacts:contacts")[std::size_t(s0)];
+        QVERIFY2(label().contains(QString("contacts %1").arg(z, 0, 'g', 4)), qPrintable(label()));
     }
 
     // A metric plugin computes on a worker thread; its scalars fill the table, its chart shows.
