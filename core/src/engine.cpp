@@ -271,7 +271,8 @@ std::int64_t Engine::step_kernel(std::int64_t max_steps) {
         vec.x = x; vec.y = y; vec.z = z; vec.r = r; vec.vx = vx; vec.vy = vy; vec.vz = vz; vec.m = m; vec.id = id;
         vec.body = reinterpret_cast<const double*>(body);
         vec.list = {m_list.start.data(), m_list.rows.data(), m_list.count.data(), m_list.neighbors.data(),
-                    m_list.pair.empty() ? nullptr : m_list.pair.data()};
+                    m_list.pair.empty() ? nullptr : m_list.pair.data(),
+                    static_cast<std::int64_t>(m_list.neighbors.size())};
         // With one law, entry 0 holds it (pair types then all read index 0).
         std::size_t first = 0;
         while (m_uniform_law && first + 1 < m_pairs.listed.size() && !m_pairs.listed[first]) ++first;

@@ -14,6 +14,7 @@
 // AVX can be picked by the linker for the portable code.
 #pragma once
 #include <cstdint>
+#include <xmmintrin.h>
 
 namespace packlab::simd {
 
@@ -27,6 +28,7 @@ struct GroupedList {
     const std::int32_t* count = nullptr;  // padded to a whole number of groups with zeros
     const std::int32_t* slots = nullptr;
     const std::int32_t* pair = nullptr;   // null: every listed pair has the same law (index 0)
+    std::int64_t size = 0;                // slots in all (for reading ahead without leaving them)
 };
 
 struct ForceInput {
@@ -60,6 +62,26 @@ struct UpdateInput {
     double* body = nullptr;     // records written: x y z r vx vy vz m
     double dt = 0.0, local_damping = 0.0, viscous_damping = 0.0, edge = 0.0;
 };
+
+// How far ahead, in neighbour slots, the vector loops ask for the neighbours' records. At 1e6
+// particles the records a group reads are mostly out of the near caches and each load waited for
+// memory; asked for this many slots early (8 rows of 8 lanes) they arrive in time. Measured on
+// dense.data x 64 (bench/README.md, "Scaling with N"): CPU ms per step 64 with none, 55 at 16
+// slots ahead, 52 at 32, 41-43 at 64 to 128; no change at 16000 particles.
+constexpr std::int64_t prefetch_slots = 64;
+
+// Asks for the records of the w neighbours at row_slots[prefetch_slots ..] (this group's next rows
+// or the next group's: the groups' slots follow each other), unless that is past the list. No
+// arithmetic changes, so neither do the results. Static, so each vector file keeps its own copy
+// compiled for its instruction set (an inline function would be merged into one by the linker,
+// possibly the AVX-512 one called on an AVX2 CPU).
+static inline void prefetch_records(const ForceInput& in, const std::int32_t* row_slots, int w) {
+    const std::int64_t ahead = (row_slots - in.list.slots) + prefetch_slots;
+    if (ahead + w > in.list.size) return;
+    for (int l = 0; l < w; ++l)
+        _mm_prefetch(reinterpret_cast<const char*>(in.body + 8 * static_cast<std::int64_t>(in.list.slots[ahead + l])),
+                     _MM_HINT_T0);
+}
 
 // Update particles [8 g_begin, 8 g_end) (clipped to n); returns the largest squared displacement
 // from x0 among them (0 if none).

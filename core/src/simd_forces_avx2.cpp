@@ -62,6 +62,7 @@ void forces(const ForceInput& in, std::int64_t g_begin, std::int64_t g_end) {
         const std::int32_t* pairs = in.list.pair ? in.list.pair + in.list.start[g] : nullptr;
         for (std::int32_t row = 0; row < rows; ++row) {
             const std::int32_t* j = slots + 4 * row;
+            prefetch_records(in, j, 4);
             const __m256d active =
                 _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_cmpgt_epi32(count, _mm_set1_epi32(row))));
             __m256d p[4];

@@ -72,6 +72,7 @@ void forces(const ForceInput& in, std::int64_t g_begin, std::int64_t g_end) {
         const std::int32_t* pairs = in.list.pair ? in.list.pair + in.list.start[g] : nullptr;
         for (std::int32_t row = 0; row < rows; ++row) {
             const std::int32_t* j = slots + 8 * row;
+            prefetch_records(in, j, 8);
             const __mmask8 active = _mm512_cmpgt_epi64_mask(count, _mm512_set1_epi64(row));
             __m512d p[4];
             load_transposed(in.body, j, 0, p);
