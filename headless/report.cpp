@@ -13,6 +13,7 @@
 #include "packlab/error.hpp"
 #include "packlab/packing.hpp"
 #include "packlab/render/chart.hpp"
+#include "packlab/render/markup_text.hpp"
 #include "packlab/render/slice_view.hpp"
 #include "packlab/version.hpp"
 #include "render_command.hpp"
@@ -21,20 +22,7 @@ namespace fs = std::filesystem;
 
 namespace packlab::headless {
 
-std::string html_escape(const std::string& text) {
-    std::string out;
-    out.reserve(text.size());
-    for (char c : text) {
-        switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
-        }
-    }
-    return out;
-}
+std::string html_escape(const std::string& text) { return render::markup_escape(text); }
 
 std::string html_page_head(const std::string& title) {
     return fmt::format("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n",

@@ -17,11 +17,7 @@ namespace packlab::render {
 SliceFigure slice_figure(const Frame& frame, const SliceOptions& o, int width, int height, double dpi,
                          const std::optional<SliceRect>& view) {
     check_image_size(width, height);
-    const std::vector<SlabParticle> slab = particles_in_slab(frame, o);
-    const char* axis_name[] = {"x", "y", "z"};
-    if (slab.empty())
-        throw UserError(fmt::format("slice: the slab {} = {} L, {} d_S thick, holds no particle (of {})",
-                                    axis_name[o.axis], o.at, o.thickness, frame.size()));
+    const std::vector<SlabParticle> slab = particles_in_drawn_slab(frame, o);
     const double L = frame.box_edge;
     const double W = width, H = height;
     const SliceRect rect = view ? *view : slice_rect(frame, o, W / H);

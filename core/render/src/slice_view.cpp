@@ -341,13 +341,18 @@ SliceRect slice_rect(const Frame& frame, const SliceOptions& o, double aspect) {
     return {u0, u1, v0, v1};
 }
 
-std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOptions& o) {
-    if (!renderer) throw UserError("slice: no renderer");
-    const std::vector<SlabParticle> slab = particles_in_slab(frame, o);
+std::vector<SlabParticle> particles_in_drawn_slab(const Frame& frame, const SliceOptions& o) {
+    std::vector<SlabParticle> slab = particles_in_slab(frame, o);
     const char* axis_name[] = {"x", "y", "z"};
     if (slab.empty())
         throw UserError(fmt::format("slice: the slab {} = {} L, {} d_S thick, holds no particle (of {})",
                                     axis_name[o.axis], o.at, o.thickness, frame.size()));
+    return slab;
+}
+
+std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOptions& o) {
+    if (!renderer) throw UserError("slice: no renderer");
+    const std::vector<SlabParticle> slab = particles_in_drawn_slab(frame, o);
     const double L = frame.box_edge;
     const bool by_species = o.color_by == "species";
     const auto [lo, hi] = by_species ? std::pair{0.0, 1.0} : detail::value_range(o.values);

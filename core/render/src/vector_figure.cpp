@@ -8,6 +8,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include "packlab/render/markup_text.hpp"
+
 namespace packlab::render {
 
 std::optional<VectorFormat> vector_format_of(const std::string& path) {
@@ -85,19 +87,6 @@ std::string svg_color(const Rgb& c) {
     return fmt::format("#{:02x}{:02x}{:02x}", b(c[0]), b(c[1]), b(c[2]));
 }
 
-std::string xml_escape(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        switch (c) {
-        case '&': out += "&amp;"; break;
-        case '<': out += "&lt;"; break;
-        case '>': out += "&gt;"; break;
-        case '"': out += "&quot;"; break;
-        default: out += c;
-        }
-    }
-    return out;
-}
 
 std::string svg_paint(const FigureElement& e) {
     std::string s = fmt::format(" fill=\"{}\"", e.fill ? svg_color(*e.fill) : "none");
@@ -214,7 +203,7 @@ std::string svg_bytes(const Figure& f) {
                                "text-anchor=\"{}\" fill=\"{}\">{}</text>\n",
                                num(e.xy[0]), num(H - e.xy[1] + baseline_drop * e.font_size), num(e.font_size),
                                e.bold ? " font-weight=\"bold\"" : "", anchors[std::clamp(e.anchor, 0, 2)],
-                               svg_color(e.fill.value_or(Rgb{0, 0, 0})), xml_escape(e.text));
+                               svg_color(e.fill.value_or(Rgb{0, 0, 0})), markup_escape(e.text));
             break;
         }
         case FigureElement::Kind::begin_group:
@@ -222,9 +211,9 @@ std::string svg_bytes(const Figure& f) {
                 const std::string clip = fmt::format("clip{}", ++clips);
                 out += fmt::format("<clipPath id=\"{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>\n",
                                    clip, num(e.xy[0]), num(H - e.xy[3]), num(e.xy[2] - e.xy[0]), num(e.xy[3] - e.xy[1]));
-                out += fmt::format("<g id=\"{}\" clip-path=\"url(#{})\">\n", xml_escape(e.id), clip);
+                out += fmt::format("<g id=\"{}\" clip-path=\"url(#{})\">\n", markup_escape(e.id), clip);
             } else {
-                out += fmt::format("<g id=\"{}\">\n", xml_escape(e.id));
+                out += fmt::format("<g id=\"{}\">\n", markup_escape(e.id));
             }
             break;
         case FigureElement::Kind::end_group: out += "</g>\n"; break;

@@ -49,6 +49,9 @@ struct SlabParticle {
 // image (-L, 0, +L in u, then in v). UserError for invalid options (axis, at, thickness, colour
 // map, values of the wrong length).
 std::vector<SlabParticle> particles_in_slab(const Frame& frame, const SliceOptions& options);
+// particles_in_slab, and a UserError naming the slab when it holds no particle: what every drawn
+// slice (add_slice, slice_figure) starts from.
+std::vector<SlabParticle> particles_in_drawn_slab(const Frame& frame, const SliceOptions& options);
 
 // The world rectangle (u_min, u_max, v_min, v_max, m) that a viewport of aspect width/height
 // shows after add_slice: the box face [0, L]^2 centred, with margins for the title, scale bar and
