@@ -77,7 +77,8 @@ if(PACKLAB_BUILD_TESTS)
           compares_a_metric_by_name_before_it_has_results exports_the_view_as_png colours_by_coordination
           compare_shows_packings_at_once_named_by_folder packing_chooser_names_by_folder
           compare_chart_has_one_style_a_legend_outside_and_error_bars
-          history_chart_marks_stage_kinds_and_draws_one_stage_quietly run_progress_counts_every_stage_and_the_log_shows_cycle_lines
+          history_chart_marks_stage_kinds_and_draws_one_stage_quietly a_run_draws_its_first_stage_without_vtk_warnings
+          run_progress_counts_every_stage_and_the_log_shows_cycle_lines
           view3d_colour_bar_on_a_background_and_a_one_species_legend slice_legend_names_one_species
           colour_bar_fits_integer_and_single_values plugin_on_the_path_shows_up colours_by_a_plugins_per_particle_series
           broken_plugins_keep_the_window screenshot_for_the_readme)

@@ -1514,6 +1514,48 @@ private slots:
             QVERIFY2(ticks.contains(kind), qPrintable(ticks.join(" | ")));
     }
 
+    // A real run in the window, from its first stage on, draws its live VEM history without VTK's
+    // "vtkContext2D: Attempted to paint a line with <2 points" warning (issue 15: it came at the
+    // first stage of every run, when history.csv has one row). VTK prints its warnings through
+    // its output window (stderr by default); the test makes that window its own for the whole
+    // run, Run tab shown, and checks that the chart was drawn with a one-row history.
+    void a_run_draws_its_first_stage_without_vtk_warnings() {
+        // tiny_scene's, with blow-up steps long enough (4e6 particle-steps each, about a second)
+        // that the window draws the history before the worker writes the second row.
+        const std::string scene = m_dir.filePath("quiet.toml").toStdString();
+        std::ofstream(scene) << "[scene]\nname = \"quiet\"\n[protocol]\nname = \"vem\"\nn_structural = 150\n"
+                             << "n_void = 150\nvolume_fraction = 0.4\nsteps_per_cycle = 1500\nblowup_steps = 2\n"
+                             << "blowup_relax_steps = 20000\nseed = 3\n";
+        auto w = window_with(scene);
+        w->show_tab("Run");
+        auto* panel = w->scene_panel();
+        const QString out = m_dir.filePath("quiet_out");
+        panel->set_output_dir(out);
+        vtkNew<CapturedVtkOutput> output;
+        vtkSmartPointer<vtkOutputWindow> previous = vtkOutputWindow::GetInstance();
+        vtkOutputWindow::SetInstance(output);
+        // live_document comes just before the panel redraws its history from history.csv: the
+        // rows it will draw then.
+        std::vector<int> rows_drawn;
+        connect(panel, &gui::ScenePanel::live_document, this, [&] {
+            QFile csv(out + "/history.csv");
+            if (csv.open(QIODevice::ReadOnly)) rows_drawn.push_back(int(QString(csv.readAll()).trimmed().count('\n')));
+        });
+        QVERIFY(panel->start_run());
+        // Past the first stages the history has lines of two points and more: stop there.
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running() || rows_drawn.size() >= 3, 120000);
+        panel->cancel_run();
+        QTRY_VERIFY_WITH_TIMEOUT(!panel->running(), 30000);
+        QTest::qWait(50);
+        vtkOutputWindow::SetInstance(previous);
+        QStringList seen;
+        for (int r : rows_drawn) seen << QString::number(r);
+        qInfo("history rows at each stage: %s", qPrintable(seen.join(' ')));
+        QVERIFY2(std::find(rows_drawn.begin(), rows_drawn.end(), 1) != rows_drawn.end(),
+                 "the history was never drawn with its first stage alone");
+        QVERIFY2(output->captured.find("<2 points") == std::string::npos, output->captured.c_str());
+    }
+
     // A run with refinement: the progress bar counts the work of every stage kind, so at the cycle
     // that reaches the target it stands below the share of the work done by then (the refinement
     // trials still to come are counted), where it used to read blow-ups plus cycles over the
