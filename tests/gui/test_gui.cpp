@@ -612,6 +612,12 @@ private slots:
         auto* resume = panel->findChild<QPushButton*>("resume_button");
         QVERIFY(resume->isVisible() && resume->isEnabled());
         QCOMPARE(panel->output_dir(), out);
+        // docs/gui.md's stopped-run screenshot: the note and Resume, at 1024x768.
+        w->resize(1024, 768);
+        w->show_tab("Run");
+        QTest::qWait(100);
+        QVERIFY(QRect(QPoint(0, 0), w->size()).contains(rect_in_window(resume)));
+        QVERIFY(save_docs_screenshot(w->grab().toImage(), QString(PACKLAB_BINARY_DIR) + "/gui-resume-1024.png"));
         QStringList stages;
         connect(panel, &gui::ScenePanel::live_document, this, [&stages](std::shared_ptr<gui::PackingDocument> d) {
             stages << QString::fromStdString(d->label);
