@@ -240,7 +240,10 @@ private slots:
     // open: the Runs tab follows the run folders' states, and the points' aggregates appear when
     // the study writes study.json at its end.
     void watches_a_study_run_from_the_command_line() {
-        const QString file = write_text(m_dir.filePath("cli.toml"), tiny_study_text("1"));
+        // Blow-up relaxations 10x the other tests' (4000 steps): on a lightly loaded machine the
+        // 400-step study ended before the window had opened its folder, and the test failed
+        // with nothing to watch (seen at load 2.5, 22 Dec 2026).
+        const QString file = write_text(m_dir.filePath("cli.toml"), tiny_study_text("1", "150, 300", "150", "4000"));
         const QString out = m_dir.filePath("from_cli");
         QProcess p;
         p.setProcessChannelMode(QProcess::MergedChannels);
