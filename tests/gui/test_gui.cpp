@@ -717,6 +717,13 @@ private slots:
                      qPrintable(QString("'%1' is wider than the %2 px reason").arg(word).arg(reason->contentsRect().width())));
         QVERIFY2(reason->height() >= reason->heightForWidth(reason->width()),
                  qPrintable(QString("%1 px high, needs %2").arg(reason->height()).arg(reason->heightForWidth(reason->width()))));
+        // The text as the label lays it out (wrapped only if it wraps) inside the label: a reason
+        // on one unwrapped line longer than the label is cut at its right edge.
+        const QRect needs = reason->fontMetrics().boundingRect(
+            reason->contentsRect(), (reason->wordWrap() ? int(Qt::TextWordWrap) : 0) | int(reason->alignment()), reason->text());
+        QVERIFY2(needs.width() <= reason->contentsRect().width() && needs.height() <= reason->contentsRect().height(),
+                 qPrintable(QString("'%1' needs %2x%3 px, the reason has %4x%5").arg(reason->text()).arg(needs.width())
+                                .arg(needs.height()).arg(reason->contentsRect().width()).arg(reason->contentsRect().height())));
         QVERIFY(w->grab().save(QString(PACKLAB_BINARY_DIR) + "/gui-run-1024.png", "PNG"));
 
         // The metrics table after two metrics: every column inside the table's viewport, each
