@@ -173,3 +173,7 @@ add_test(NAME bench_engines_smoke
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/bench/engines_smoke.sh" "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}")
 set_tests_properties(bench_engines_smoke PROPERTIES LABELS scale TIMEOUT 300
   ENVIRONMENT "OMP_WAIT_POLICY=passive")
+add_test(NAME bench_scaling_smoke
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/bench/scaling_smoke.sh" "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}")
+set_tests_properties(bench_scaling_smoke PROPERTIES LABELS scale TIMEOUT 300
+  ENVIRONMENT "OMP_WAIT_POLICY=passive")
