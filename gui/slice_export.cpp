@@ -7,6 +7,7 @@
 #include <vtkOpenGLRenderWindow.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
 #include <vtkWindowToImageFilter.h>
 
 #include <cmath>
@@ -20,6 +21,20 @@
 #include "vtk_canvas.hpp"
 
 namespace packlab::gui {
+
+namespace {
+// A window of its own, offscreen, at the export's size, with one renderer: the view's window
+// keeps the widget's size.
+vtkSmartPointer<vtkRenderWindow> offscreen_window(const SliceExportSize& size) {
+    vtkSmartPointer<vtkRenderWindow> window = vtkSmartPointer<vtkRenderWindow>::New();
+    if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window)) prepare_render_window(gl);
+    window->SetOffScreenRendering(1);
+    window->SetSize(size.width, size.height);
+    vtkNew<vtkRenderer> renderer;
+    window->AddRenderer(renderer);
+    return window;
+}
+}  // namespace
 
 SliceExportSize slice_export_size(double width, const std::string& unit, double dpi, int view_width, int view_height) {
     if (unit != "px" || dpi > 0.0) render::check_dpi(dpi);
@@ -36,13 +51,8 @@ SliceExportSize slice_export_size(double width, const std::string& unit, double 
 std::size_t export_slice_png(const Frame& frame, const render::SliceOptions& options, vtkCamera* camera,
                              int view_width, const SliceExportSize& size, const std::string& png_path) {
     render::check_image_size(size.width, size.height);
-    // A window of its own, offscreen, at the asked size: the view's window keeps the widget's size.
-    vtkSmartPointer<vtkRenderWindow> window = vtkSmartPointer<vtkRenderWindow>::New();
-    if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window)) prepare_render_window(gl);
-    window->SetOffScreenRendering(1);
-    window->SetSize(size.width, size.height);
-    vtkNew<vtkRenderer> renderer;
-    window->AddRenderer(renderer);
+    const vtkSmartPointer<vtkRenderWindow> window = offscreen_window(size);
+    vtkRenderer* renderer = window->GetRenderers()->GetFirstRenderer();
     const std::size_t drawn = render::add_slice(renderer, frame, options);
     // The view's pan and zoom: the height follows the view's aspect, so the same world rectangle.
     if (camera) renderer->GetActiveCamera()->DeepCopy(camera);
@@ -81,12 +91,8 @@ std::size_t export_slice_vector(const Frame& frame, const render::SliceOptions& 
     render::SliceFigure slice = render::slice_figure(frame, options, size.width, size.height, size.dpi, view);
     // The overlay lays itself out in a renderer of the export's size through its camera, as for
     // the PNG; nothing is rendered.
-    vtkSmartPointer<vtkRenderWindow> window = vtkSmartPointer<vtkRenderWindow>::New();
-    if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window)) prepare_render_window(gl);
-    window->SetOffScreenRendering(1);
-    window->SetSize(size.width, size.height);
-    vtkNew<vtkRenderer> renderer;
-    window->AddRenderer(renderer);
+    const vtkSmartPointer<vtkRenderWindow> window = offscreen_window(size);
+    vtkRenderer* renderer = window->GetRenderers()->GetFirstRenderer();
     if (camera) renderer->GetActiveCamera()->DeepCopy(camera);
     else render::add_slice(renderer, frame, options);
     {
