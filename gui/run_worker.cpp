@@ -56,9 +56,8 @@ void RunWorker::run() {
                 const std::string vtp = render::write_run_vtp(scene, outcome->packing, m_request.out_dir);
                 if (!vtp.empty()) log << "wrote " << vtp << "\n";
             } catch (const std::exception& e) {
-                const std::string why = fmt::format("[output] formats \"vtk\": {} was not written: {}; the run's other "
-                                                    "outputs in {} are complete", vtk_output_path(scene, m_request.out_dir),
-                                                    e.what(), m_request.out_dir);
+                const std::string why =
+                    vtk_output_not_written(vtk_output_path(scene, m_request.out_dir), e.what(), m_request.out_dir);
                 log << "error: " << why << "\n";
                 flush_log();
                 emit output_problem(QString::fromStdString(why));

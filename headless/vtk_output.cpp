@@ -40,9 +40,7 @@ int write_vtk_output(const Scene& scene, const Packing& packing, const std::stri
         why = e.what();
     }
     std::cout.flush();
-    std::cerr << fmt::format("packlab: error: [output] formats \"vtk\": {} was not written: {}; the run's other outputs "
-                             "in {} are complete (exit {})\n",
-                             vtp, why, out_dir, code);
+    std::cerr << fmt::format("packlab: error: {} (exit {})\n", vtk_output_not_written(vtp, why, out_dir), code);
     return code;
 }
 

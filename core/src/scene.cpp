@@ -204,6 +204,11 @@ std::string vtk_output_path(const Scene& scene, const std::string& out_dir) {
     return (std::filesystem::path(out_dir) / (scene.output_name + ".vtp")).string();
 }
 
+std::string vtk_output_not_written(const std::string& vtp, const std::string& why, const std::string& out_dir) {
+    return fmt::format("[output] formats \"vtk\": {} was not written: {}; the run's other outputs in {} are complete",
+                       vtp, why, out_dir);
+}
+
 std::vector<std::string> parse_assignment(const std::string& assignment, toml::table& into) {
     const auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0)

@@ -75,6 +75,8 @@ struct Scene {
 inline constexpr const char* vtk_output_format = "vtk";
 // OUT_DIR/NAME.vtp when the scene's [output] formats ask for "vtk", else "".
 std::string vtk_output_path(const Scene& scene, const std::string& out_dir);
+// What every front end says when that file could not be written (the run itself is kept).
+std::string vtk_output_not_written(const std::string& vtp, const std::string& why, const std::string& out_dir);
 
 // Parse and validate. `overrides` are "dotted.key=value" strings (value in TOML syntax) applied
 // before validation, e.g. "relax.steps=500". Throws UserError naming the file and line.

@@ -6,6 +6,7 @@
 #include <limits>
 #include <fmt/format.h>
 #include <map>
+#include <optional>
 
 #include "packlab/erfc_fit.hpp"
 #include "packlab/k_gamma.hpp"
@@ -421,21 +422,33 @@ std::string stage_kind_name(int code) {
     return code >= 0 && code < 3 ? std::string(kinds[code]) : fmt::format("stage {}", code);
 }
 
+// The stage columns of a read_vem_history result (its first series), if it has them.
+struct StageRows {
+    const ResultSeries& s;
+    std::size_t x, index, code;
+    std::size_t size() const { return s.rows.size(); }
+    double x_at(std::size_t i) const { return s.rows[i][x]; }
+    long long index_at(std::size_t i) const { return static_cast<long long>(s.rows[i][index]); }
+    int code_at(std::size_t i) const { return static_cast<int>(s.rows[i][code]); }
+    bool kind_begins(std::size_t i) const { return i == 0 || code_at(i) != code_at(i - 1); }
+    std::string kind_label(std::size_t i) const { return fmt::format("{} {}", stage_kind_name(code_at(i)), index_at(i)); }
+};
+
+std::optional<StageRows> stage_rows(const Result& history) {
+    if (history.series.empty()) return std::nullopt;
+    const ResultSeries& s = history.series.front();
+    const int x = column_of(s, "cycle"), index = column_of(s, "index"), code = column_of(s, "stage_code");
+    if (x < 0 || index < 0 || code < 0) return std::nullopt;
+    return StageRows{s, static_cast<std::size_t>(x), static_cast<std::size_t>(index), static_cast<std::size_t>(code)};
+}
+
 // Where each stage kind of a read_vem_history result begins: (x, "cycle 1"), in row order.
 std::vector<std::pair<double, std::string>> stage_kind_starts(const Result& history) {
     std::vector<std::pair<double, std::string>> starts;
-    if (history.series.empty()) return starts;
-    const ResultSeries& s = history.series.front();
-    const int x = column_of(s, "cycle"), index = column_of(s, "index"), code = column_of(s, "stage_code");
-    if (x < 0 || index < 0 || code < 0) return starts;
-    for (std::size_t i = 0; i < s.rows.size(); ++i) {
-        const auto& row = s.rows[i];
-        const auto c = static_cast<int>(row[static_cast<std::size_t>(code)]);
-        if (i == 0 || c != static_cast<int>(s.rows[i - 1][static_cast<std::size_t>(code)]))
-            starts.emplace_back(row[static_cast<std::size_t>(x)],
-                                fmt::format("{} {}", stage_kind_name(c),
-                                            static_cast<long long>(row[static_cast<std::size_t>(index)])));
-    }
+    const auto rows = stage_rows(history);
+    if (!rows) return starts;
+    for (std::size_t i = 0; i < rows->size(); ++i)
+        if (rows->kind_begins(i)) starts.emplace_back(rows->x_at(i), rows->kind_label(i));
     return starts;
 }
 
@@ -480,26 +493,20 @@ void add_vem_stage_marks(const std::vector<std::pair<const Result*, int>>& histo
 
 std::vector<std::pair<double, std::string>> vem_stage_ticks(const Result& history) {
     std::vector<std::pair<double, std::string>> ticks;
-    if (history.series.empty()) return ticks;
-    const ResultSeries& s = history.series.front();
-    const int x = column_of(s, "cycle"), index = column_of(s, "index"), code = column_of(s, "stage_code");
-    if (x < 0 || index < 0 || code < 0) return ticks;
-    const auto kind_name = stage_kind_name;
+    const auto rows = stage_rows(history);
+    if (!rows) return ticks;
     // About 8 ticks in all: the first stage of each kind, named, and every `every`-th stage of a
     // kind between, numbered, unless the next kind begins within half of `every` (labels collide).
-    const std::size_t n = s.rows.size();
+    const std::size_t n = rows->size();
     const std::size_t every = std::max<std::size_t>(1, (n + 7) / 8);
-    const auto code_of = [&](std::size_t i) { return static_cast<int>(s.rows[i][static_cast<std::size_t>(code)]); };
     std::size_t kind_start = 0, next_kind = 0;
     for (std::size_t i = 0; i < n; ++i) {
-        const auto& row = s.rows[i];
-        const auto stage_index = static_cast<long long>(row[static_cast<std::size_t>(index)]);
-        if (i == 0 || code_of(i) != code_of(i - 1)) {
+        if (rows->kind_begins(i)) {
             kind_start = i;
-            for (next_kind = i + 1; next_kind < n && code_of(next_kind) == code_of(i);) ++next_kind;
-            ticks.emplace_back(row[static_cast<std::size_t>(x)], fmt::format("{} {}", kind_name(code_of(i)), stage_index));
+            for (next_kind = i + 1; next_kind < n && rows->code_at(next_kind) == rows->code_at(i);) ++next_kind;
+            ticks.emplace_back(rows->x_at(i), rows->kind_label(i));
         } else if ((i - kind_start) % every == 0 && 2 * (next_kind - i) > every) {
-            ticks.emplace_back(row[static_cast<std::size_t>(x)], fmt::format("{}", stage_index));
+            ticks.emplace_back(rows->x_at(i), fmt::format("{}", rows->index_at(i)));
         }
     }
     return ticks;
