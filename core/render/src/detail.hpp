@@ -1,5 +1,7 @@
 // Helpers shared by the render pipelines (not installed).
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -68,5 +70,18 @@ Margins slice_margins(const Frame& frame, const SliceOptions& o);
 bool slice_has_legend(const Frame& frame, const SliceOptions& o);
 // Pixel size of the renderer's viewport (0, 0 when it has no window or the window no size).
 std::pair<int, int> viewport_pixels(vtkRenderer* renderer);
+// The overlay text's size in pixels for a view px_h pixels high (14 while it has no size).
+inline int overlay_font_px(int px_h) {
+    return px_h > 0 ? std::max(9, static_cast<int>(std::lround(0.032 * px_h))) : 14;
+}
+// Where the slice's side furniture sits right of the box face, in box edges L: laid out once for
+// the PNG (slice_view.cpp, through VTK) and the vector figure (slice_figure.cpp).
+struct SliceSide {
+    static constexpr double color_bar_u = 1.05;      // the colour bar's left edge (its bottom: the face's)
+    static constexpr double color_bar_box = 0.27;    // VTK's bar actor width, labels included
+    static constexpr double color_bar_ratio = 0.25;  // the coloured bar's share of that width
+    static constexpr double legend_marker_u = 1.08, legend_text_u = 1.13, legend_marker_r = 0.025;
+    static constexpr double legend_top_gap = 0.04, legend_step = 0.08;  // first row below the top; rows apart
+};
 
 }  // namespace packlab::render::detail

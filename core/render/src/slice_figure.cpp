@@ -25,7 +25,7 @@ SliceFigure slice_figure(const Frame& frame, const SliceOptions& o, int width, i
     auto px = [&](double u) { return (u - rect.u_min) / du * W; };
     auto py = [&](double v) { return (v - rect.v_min) / dv * H; };
     const double k = H / dv;  // pixels per metre (the rectangle has the page's aspect)
-    const double font = std::max(9, static_cast<int>(std::lround(0.032 * H)));  // as add_slice
+    const double font = detail::overlay_font_px(height);  // as add_slice
     const double hairline = std::max(0.5, H / 1024.0);
     const bool by_species = o.color_by == "species";
     const auto [lo, hi] = by_species ? std::pair{0.0, 1.0} : detail::value_range(o.values);
@@ -69,7 +69,9 @@ SliceFigure slice_figure(const Frame& frame, const SliceOptions& o, int width, i
         // The bar where add_slice puts VTK's (from 1.05 L, the box face's height), its colours and
         // labels from the same scale; the title on top, the labels to the right.
         const detail::ColorBarScale cb = detail::color_bar_scale(o.colormap, o.values, lo, hi);
-        const double x0 = px(1.05 * L), x1 = px(1.05 * L + 0.0675 * L), y0 = py(0.0), y1 = py(0.86 * L);
+        using Side = detail::SliceSide;
+        const double x0 = px(Side::color_bar_u * L), x1 = px(Side::color_bar_u * L + Side::color_bar_box * Side::color_bar_ratio * L);
+        const double y0 = py(0.0), y1 = py(0.86 * L);
         const std::size_t n = cb.table.size();
         f.begin_group("color_bar");
         for (std::size_t c = 0; c < n; ++c) {
@@ -90,11 +92,12 @@ SliceFigure slice_figure(const Frame& frame, const SliceOptions& o, int width, i
         f.end_group();
     } else if (detail::slice_has_legend(frame, o)) {
         f.begin_group("legend");
-        double v = L - 0.04 * L;
+        double v = L - detail::SliceSide::legend_top_gap * L;
         for (int s : detail::species_present(frame)) {
-            f.circle(px(1.08 * L), py(v), 0.025 * L * k, palette_color(s), std::nullopt, 0.0);
-            f.text(detail::species_name(frame, s), px(1.13 * L), py(v), font, 0, fg);
-            v -= 0.08 * L;
+            f.circle(px(detail::SliceSide::legend_marker_u * L), py(v), detail::SliceSide::legend_marker_r * L * k, palette_color(s),
+                     std::nullopt, 0.0);
+            f.text(detail::species_name(frame, s), px(detail::SliceSide::legend_text_u * L), py(v), font, 0, fg);
+            v -= detail::SliceSide::legend_step * L;
         }
         f.end_group();
     }

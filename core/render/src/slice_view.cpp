@@ -361,7 +361,7 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
     const double aspect = px_w > 0 && px_h > 0 ? double(px_w) / px_h : 1.0;
     const SliceRect rect = slice_rect(frame, o, aspect);
     const double px_per_m = px_h > 0 ? px_h / (rect.v_max - rect.v_min) : 0.0;
-    const int font = px_h > 0 ? std::max(9, static_cast<int>(std::lround(0.032 * px_h))) : 14;
+    const int font = detail::overlay_font_px(px_h);
 
     const Rgb bg = background_color(), fg = foreground_color();
     renderer->SetBackground(bg[0], bg[1], bg[2]);
@@ -494,10 +494,10 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
         detail::style_text(bar->GetLabelTextProperty(), font * 4 / 5);
         const double du = rect.u_max - rect.u_min, dv = rect.v_max - rect.v_min;
         bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-        bar->GetPositionCoordinate()->SetValue((L * 1.05 - rect.u_min) / du, (0.0 - rect.v_min) / dv);
+        bar->GetPositionCoordinate()->SetValue((L * detail::SliceSide::color_bar_u - rect.u_min) / du, (0.0 - rect.v_min) / dv);
         bar->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
-        bar->SetPosition2(0.27 * L / du, L / dv);
-        bar->SetBarRatio(0.25);
+        bar->SetPosition2(detail::SliceSide::color_bar_box * L / du, L / dv);
+        bar->SetBarRatio(detail::SliceSide::color_bar_ratio);
         renderer->AddActor2D(bar);
     } else if (has_legend(frame, o)) {
         vtkNew<vtkPoints> pts;
@@ -505,13 +505,14 @@ std::size_t add_slice(vtkRenderer* renderer, const Frame& frame, const SliceOpti
         vtkNew<vtkUnsignedCharArray> cols;
         cols->SetNumberOfComponents(3);
         const auto present = detail::species_present(frame);
-        double v = L - 0.04 * L;
+        double v = L - detail::SliceSide::legend_top_gap * L;
         for (int s : present) {
-            add_circle(pts, polys, nullptr, L * 1.08, v, 0.025 * L, w_over, 32);
+            add_circle(pts, polys, nullptr, L * detail::SliceSide::legend_marker_u, v,
+                       detail::SliceSide::legend_marker_r * L, w_over, 32);
             const Rgb c = palette_color(s);
             cols->InsertNextTuple3(std::round(255 * c[0]), std::round(255 * c[1]), std::round(255 * c[2]));
-            world_text(detail::species_name(frame, s), L * 1.13, v, font, 0);
-            v -= 0.08 * L;
+            world_text(detail::species_name(frame, s), L * detail::SliceSide::legend_text_u, v, font, 0);
+            v -= detail::SliceSide::legend_step * L;
         }
         vtkNew<vtkPolyData> data;
         data->SetPoints(pts);

@@ -106,7 +106,7 @@ std::size_t add_view3d(vtkRenderer* renderer, const Frame& frame, const View3DOp
 
     const auto [px_w, px_h] = detail::viewport_pixels(renderer);
     (void)px_w;
-    const int font = px_h > 0 ? std::max(9, static_cast<int>(std::lround(0.032 * px_h))) : 14;
+    const int font = detail::overlay_font_px(px_h);
     if (!o.title.empty()) {
         vtkNew<vtkTextActor> t;
         t->SetInput(o.title.c_str());
