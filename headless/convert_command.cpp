@@ -30,8 +30,7 @@ CLI::App* add_convert_command(CLI::App& app, ConvertArgs& args) {
 }
 
 int convert_command(const ConvertArgs& a) {
-    std::string ext = fs::path(a.output).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::string ext = lowercase_extension(a.output);
     const bool vtp = ext == ".vtp";
     if (!vtp) packing_format_from_path(a.output);  // refuses an unknown extension, naming the accepted ones
     if (!a.results.empty() && !vtp)

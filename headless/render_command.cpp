@@ -48,8 +48,7 @@ int parse_axis(const std::string& axis) {
 void check_output_path(const std::string& path, bool vector) {
     const char* allowed = vector ? "*.png, *.svg or *.pdf" : "*.png";
     if (path.empty()) throw UserError(fmt::format("-o,--output FILE is required ({})", allowed));
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::string ext = lowercase_extension(path);
     if (ext != ".png" && !(vector && render::vector_format_of(path)))
         throw UserError(vector ? fmt::format("-o {}: the slice is written as PNG, SVG or PDF, from the file's extension; "
                                              "name it {}",

@@ -1045,8 +1045,10 @@ std::string printable_excerpt(std::string_view text, std::size_t max_bytes) {
     return out;
 }
 
+std::string lowercase_extension(const std::string& path) { return lower(fs::path(path).extension().string()); }
+
 PackingFormat packing_format_from_path(const std::string& path) {
-    const std::string ext = lower(fs::path(path).extension().string());
+    const std::string ext = lowercase_extension(path);
     if (ext == ".packing") return PackingFormat::native;
     if (ext == ".data" || ext == ".lammps") return PackingFormat::lammps_data;
     if (ext == ".xyz" || ext == ".extxyz") return PackingFormat::extended_xyz;

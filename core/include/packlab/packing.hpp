@@ -30,6 +30,9 @@ enum class PackingFormat { native, lammps_data, extended_xyz, xyzr_columns };
 PackingFormat packing_format_from_path(const std::string& path);
 std::string to_string(PackingFormat format);
 std::string packing_extension(PackingFormat format);  // ".packing", ".data", ".xyz", ".xyzr"
+// The file name's extension in lower case, with its dot (".png"; "" when it has none): what
+// every writer that picks a format from the name compares.
+std::string lowercase_extension(const std::string& path);
 
 PackingFormat packing_format_from_name(const std::string& name);  // "native", "lammps", "xyz", "xyzr"
 

@@ -4,17 +4,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <filesystem>
 
+#include "packlab/packing.hpp"
 #include "packlab/render/markup_text.hpp"
 
 namespace packlab::render {
 
 std::optional<VectorFormat> vector_format_of(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::string ext = lowercase_extension(path);
     if (ext == ".svg") return VectorFormat::svg;
     if (ext == ".pdf") return VectorFormat::pdf;
     return std::nullopt;
